@@ -1,0 +1,1 @@
+"""biped-slope-env: the paper's biped walking controller over unknown slopes, in MuJoCo."""

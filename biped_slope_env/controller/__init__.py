@@ -1,0 +1,1 @@
+"""The paper's walking controller. Imports neither MuJoCo nor the terrain module."""

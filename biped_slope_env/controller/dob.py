@@ -1,0 +1,66 @@
+"""Disturbance observer per joint: makes the joint-acceleration command hold.
+
+Per physical joint j (backward-Euler discretisation of a first-order low-pass with cutoff g):
+
+    τ_j      = J_n,j q̈_cmd,j + τ̂_dis,j                       (saturated at the motor limit)
+    τ̂_dis,j ← τ̂_dis,j + a (τ_applied,j - J_n,j q̈_j - τ̂_dis,j),   a = g dt / (1 + g dt)
+
+with q̈_j the encoder velocity's difference over one tick. The nominal inertia J_n is the motor
+armature plus the diagonal of the controller's fixed-base link-mass inertia, recomputed each
+tick. It must not be much larger than the real inertia (the disturbance pole sits at
+g J_n / J and leaves the sampled loop's stable region).
+
+Measured, and changed from the design note: switching the support ankle's J_n down to the
+foot's own inertia whenever a support touch sensor went off made a limit cycle (the support
+foot rocked toe-heel every 0.1 s with the ankle torque at its limit, sensors off 91% of single
+support). With J_n kept at the chain's value the sensors are off 3% of the time (lift-off).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+__all__ = ["DisturbanceObserver", "dob_step"]
+
+
+@njit(cache=True)
+def dob_step(qdd_cmd, qd, qd_prev, Jn, limits, alpha, dt, tau_hat, tau):
+    """One tick of all six observers (physical order). Updates ``tau_hat`` and ``tau``."""
+    for j in range(6):
+        qdd_meas = (qd[j] - qd_prev[j]) / dt
+        # the observer sees the torque that was really applied last tick (after saturation)
+        tau_hat[j] += alpha * (tau[j] - Jn[j] * qdd_meas - tau_hat[j])
+        t = Jn[j] * qdd_cmd[j] + tau_hat[j]
+        lim = limits[j]
+        if t > lim:
+            t = lim
+        elif t < -lim:
+            t = -lim
+        tau[j] = t
+        qd_prev[j] = qd[j]
+
+
+class DisturbanceObserver:
+    """State of the six observers; ``step`` returns the torques to apply (physical order)."""
+
+    def __init__(self, cutoff_rad_s: float, dt_s: float, limits_nm: np.ndarray) -> None:
+        self.alpha = cutoff_rad_s * dt_s / (1.0 + cutoff_rad_s * dt_s)
+        self.dt = dt_s
+        self.limits = np.asarray(limits_nm, dtype=float).copy()
+        self.tau_hat = np.zeros(6)  # disturbance estimate [N·m]
+        self.tau = np.zeros(6)  # last applied torque [N·m]
+        self.qd_prev = np.zeros(6)
+
+    def reset(self, qd: np.ndarray, tau_hat: np.ndarray | None = None) -> None:
+        self.qd_prev[:] = qd
+        self.tau_hat[:] = 0.0 if tau_hat is None else tau_hat
+        self.tau[:] = self.tau_hat
+
+    def set_cutoff(self, cutoff_rad_s: float) -> None:
+        self.alpha = cutoff_rad_s * self.dt / (1.0 + cutoff_rad_s * self.dt)
+
+    def step(self, qdd_cmd: np.ndarray, qd: np.ndarray, Jn: np.ndarray) -> np.ndarray:
+        dob_step(qdd_cmd, qd, self.qd_prev, Jn, self.limits, self.alpha, self.dt,
+                 self.tau_hat, self.tau)
+        return self.tau

@@ -1,0 +1,192 @@
+"""Link-mass kinematics of the chain from the support sole to the swing sole (paper §2).
+
+The robot is one serial chain (a redundant manipulator) whose base is the support foot:
+
+=====  =======================  ==================================  =====================
+link   from -> to               absolute angle                      joint
+=====  =======================  ==================================  =====================
+0      support sole -> ankle    θ0 = α_s + π/2                      (base)
+1      ankle -> knee            θ1 = θ0 + q1                        q1 support ankle
+2      knee -> hip              θ2 = θ1 + q2                        q2 support knee
+3      hip -> torso top         θ3 = θ2 + q3  (Eq. 10)              q3 support hip
+4      hip -> swing knee        θ4 = θ3 + q4 - π                    q4 swing hip
+5      swing knee -> ankle      θ5 = θ4 + q5                        q5 swing knee
+6      swing ankle -> sole      θ6 = θ5 + q6                        q6 swing ankle
+=====  =======================  ==================================  =====================
+
+Angles are absolute, from the forward horizontal, counter-clockwise positive (x forward, y up).
+``α_s`` is the support sole's inclination as the controller believes it (its own estimate). With
+every q at zero the robot stands straight: torso up (θ3 = π/2), swing foot link down
+(θ6 = -π/2, sole level). The frame's origin is the support sole point (under the ankle).
+
+Points (masses at the distal end of each link, Table 1), in this order:
+0 support sole, 1 support ankle, 2 support knee, 3 hip, 4 torso top, 5 swing knee,
+6 swing ankle, 7 swing sole (the "tip" of the free swing leg).
+
+Physical joints are (hip, knee, ankle) of each leg, measured from the torso outward. The support
+leg's are traversed backwards by the chain, so ``q1..q3 = -(ankle, knee, hip)`` of the support
+leg and ``q4..q6 = (hip, knee, ankle)`` of the swing leg; ``PERM`` and ``SIGN`` hold that map.
+
+Everything here is scalar planar math compiled with numba and writes into preallocated arrays:
+it runs every control tick (0.5 ms).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..params import RobotParams
+
+__all__ = ["ChainModel", "ChainState", "chain_kinematics", "PERM", "SIGN", "N_POINTS"]
+
+N_POINTS = 8
+TIP_LINKS = (0, 1, 2, 4, 5, 6)  # links on the path from the base to the swing sole
+
+# PERM[s][i]: physical joint index feeding chain joint q_{i+1} when leg s (0 left, 1 right)
+# supports; physical order is (L hip, L knee, L ankle, R hip, R knee, R ankle).
+PERM = np.array([[2, 1, 0, 3, 4, 5], [5, 4, 3, 0, 1, 2]], dtype=np.int64)
+SIGN = np.array([-1.0, -1.0, -1.0, 1.0, 1.0, 1.0])
+
+
+class ChainModel:
+    """Link lengths and point masses of the chain, as the controller believes them.
+
+    ``mass_scale`` lets the controller's model differ from the plant (a mass mismatch).
+    """
+
+    def __init__(self, robot: RobotParams, mass_scale: float = 1.0) -> None:
+        r = robot
+        # link lengths, links 0..6 [m]
+        self.lengths = np.array([r.L0_m, r.L1_m, r.L2_m, r.L3_m, r.L2_m, r.L1_m, r.L0_m])
+        # point masses, points 0..7 [kg]
+        self.masses = mass_scale * np.array(
+            [r.sole_mass_kg, r.ankle_mass_kg, r.knee_mass_kg, r.hip_mass_kg,
+             r.torso_mass_kg, r.knee_mass_kg, r.ankle_mass_kg, r.sole_mass_kg]
+        )
+        # mass carried distally by each link (links 0..6), for the COG Jacobian [kg]
+        m = self.masses
+        self.distal_mass = np.array(
+            [m[1:].sum(), m[2:].sum(), m[3:].sum(), m[4], m[5:].sum(), m[6:].sum(), m[7]]
+        )
+        self.total_mass = float(m.sum())
+        self.armature = r.armature_kgm2
+        self.toe_m = r.L7_toe_m
+        self.heel_m = r.L8_heel_m
+        self.sole_center_m = 0.5 * (r.L7_toe_m - r.L8_heel_m)  # sole centre ahead of the sole point
+
+
+class ChainState:
+    """Preallocated outputs of ``chain_kinematics`` (one instance, reused every tick)."""
+
+    def __init__(self) -> None:
+        self.q = np.zeros(6)  # chain joint angles q1..q6 [rad]
+        self.qd = np.zeros(6)  # chain joint velocities [rad/s]
+        self.pts = np.zeros((N_POINTS, 2))  # point positions in the support frame [m]
+        self.th = np.zeros(7)  # absolute link angles θ0..θ6 [rad]
+        self.thd = np.zeros(7)  # their rates [rad/s]
+        self.Jt = np.zeros((3, 6))  # task Jacobian: tip x, tip y, θ6
+        self.dJdq = np.zeros(3)  # J̇ q̇ of the task rows
+        self.cog = np.zeros(2)  # centre of gravity [m]
+        self.Jc = np.zeros((2, 6))  # COG Jacobian
+        self.Mdiag = np.zeros(6)  # diagonal of the fixed-base link-mass inertia [kg m²]
+        self.tipv = np.zeros(2)  # tip velocity [m/s]
+
+
+@njit(cache=True, fastmath=False)
+def chain_kinematics(alpha, q_phys, qd_phys, support, perm, sign, lengths, masses, distal_mass,
+                     total_mass, q, qd, pts, th, thd, Jt, dJdq, cog, Jc, Mdiag, tipv):
+    """Positions, absolute angles, tip Jacobian (with J̇q̇), COG and its Jacobian.
+
+    ``q_phys``/``qd_phys`` are the six encoder readings in physical order; ``support`` is the
+    support leg (0 left, 1 right). All other arguments are outputs, overwritten.
+    """
+    for i in range(6):
+        k = perm[support, i]
+        q[i] = sign[i] * q_phys[k]
+        qd[i] = sign[i] * qd_phys[k]
+    # absolute angles (Eq. 10 generalised to the base inclination α_s)
+    th[0] = alpha + 0.5 * math.pi
+    thd[0] = 0.0
+    th[1] = th[0] + q[0]
+    th[2] = th[1] + q[1]
+    th[3] = th[2] + q[2]
+    th[4] = th[3] + q[3] - math.pi
+    th[5] = th[4] + q[4]
+    th[6] = th[5] + q[5]
+    thd[1] = qd[0]
+    thd[2] = thd[1] + qd[1]
+    thd[3] = thd[2] + qd[2]
+    thd[4] = thd[3] + qd[3]
+    thd[5] = thd[4] + qd[4]
+    thd[6] = thd[5] + qd[5]
+    # points: each link starts at its parent point (link 4 starts at the hip, point 3)
+    pts[0, 0] = 0.0
+    pts[0, 1] = 0.0
+    for link in range(7):
+        parent = 3 if link == 4 else link
+        child = link + 1
+        c = math.cos(th[link])
+        s = math.sin(th[link])
+        pts[child, 0] = pts[parent, 0] + lengths[link] * c
+        pts[child, 1] = pts[parent, 1] + lengths[link] * s
+    # Jacobians: column j (q_{j+1}) collects links i >= j+1 (θ_i depends on q_1..q_i)
+    for r in range(3):
+        dJdq[r] = 0.0
+        for j in range(6):
+            Jt[r, j] = 0.0
+    for j in range(6):
+        Jc[0, j] = 0.0
+        Jc[1, j] = 0.0
+        Jt[2, j] = 1.0  # θ6 = α_s + π/2 + q1 + ... + q6 - π
+    tipv[0] = 0.0
+    tipv[1] = 0.0
+    for link in range(1, 7):
+        c = math.cos(th[link])
+        s = math.sin(th[link])
+        vx = -lengths[link] * s  # ∂(L u(θ))/∂θ
+        vy = lengths[link] * c
+        w = distal_mass[link] / total_mass
+        on_tip = link != 3
+        for j in range(link):
+            Jc[0, j] += w * vx
+            Jc[1, j] += w * vy
+            if on_tip:
+                Jt[0, j] += vx
+                Jt[1, j] += vy
+        if on_tip:
+            w2 = thd[link] * thd[link]
+            dJdq[0] -= lengths[link] * c * w2
+            dJdq[1] -= lengths[link] * s * w2
+            tipv[0] += vx * thd[link]
+            tipv[1] += vy * thd[link]
+    # centre of gravity (both feet included)
+    cx = 0.0
+    cy = 0.0
+    for k in range(8):
+        cx += masses[k] * pts[k, 0]
+        cy += masses[k] * pts[k, 1]
+    cog[0] = cx / total_mass
+    cog[1] = cy / total_mass
+    # diagonal of the fixed-base joint-space inertia: Σ m_k |p_k - p_joint|² over distal points
+    # (joint j sits at point (1,2,3,3,5,6)[j]; the points from (2,3,4,5,6,7)[j] on move with it)
+    for j in range(6):
+        jp = (1, 2, 3, 3, 5, 6)[j]
+        acc = 0.0
+        for k in range((2, 3, 4, 5, 6, 7)[j], 8):
+            dx = pts[k, 0] - pts[jp, 0]
+            dy = pts[k, 1] - pts[jp, 1]
+            acc += masses[k] * (dx * dx + dy * dy)
+        Mdiag[j] = acc
+
+
+def compute(model: ChainModel, state: ChainState, alpha: float, q_phys: np.ndarray,
+            qd_phys: np.ndarray, support: int) -> ChainState:
+    """Fill ``state`` for encoder readings ``q_phys``, ``qd_phys`` (physical order)."""
+    chain_kinematics(alpha, q_phys, qd_phys, support, PERM, SIGN, model.lengths, model.masses,
+                     model.distal_mass, model.total_mass, state.q, state.qd, state.pts,
+                     state.th, state.thd, state.Jt, state.dJdq, state.cog, state.Jc,
+                     state.Mdiag, state.tipv)
+    return state

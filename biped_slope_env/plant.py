@@ -1,0 +1,294 @@
+"""The robot in MuJoCo, built from ``params``: a planar floating base on its own two feet.
+
+- Floating base: the torso body (hip point mass 7.2 kg, torso-top mass 0.5 kg at L3) with three
+  unactuated joints ``root_x``, ``root_z`` (slides) and ``root_pitch`` (hinge). Nothing else
+  holds the robot: no weld, no equality constraint; the feet stay put by contact and friction.
+- Two legs, each ``thigh -> shank -> foot`` with hinges ``{L,R}_hip``, ``{L,R}_knee``,
+  ``{L,R}_ankle`` about -y (counter-clockwise positive in the x-z plane, the paper's sense),
+  point masses at the distal ends as in Table 1, a motor armature, and torque-limited motors.
+- Feet 0.24 m long (toe 0.16 m, heel 0.08 m from the sole point under the ankle) with box soles
+  and touch sensors at toe and heel; legs and feet do not collide with each other, only with
+  the ground (and a fallen thigh or torso touches the ground too, which is how falls are seen).
+- The ground: one box per terrain segment (``terrain.MAX_SEGMENTS + 1`` pre-allocated), moved
+  and resized by ``set_terrain`` between episodes without recompiling.
+
+The plant exposes what the real robot's sensors give (``sensors()``: encoders, joint velocities,
+touch forces) and ground truth for scoring (``truth``); the controller sees only the former.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from .params import Params
+from .terrain import MAX_SEGMENTS, Terrain
+
+__all__ = ["Plant", "JOINTS", "TOUCH", "build_xml", "standing_posture"]
+
+JOINTS = ("L_hip", "L_knee", "L_ankle", "R_hip", "R_knee", "R_ankle")
+TOUCH = ("L_toe", "L_heel", "R_toe", "R_heel")
+N_GROUND = MAX_SEGMENTS + 1
+GROUND_THICKNESS_M = 0.1
+GROUND_HALF_WIDTH_M = 0.4
+SOLE_HALF_THICKNESS_M = 0.005
+POINT_INERTIA = 1e-6  # rotational inertia given to each point mass [kg m²] (keeps M regular)
+LEG_Y = {"L": 0.06, "R": -0.06}  # drawing offset of the legs in y (planar model: no effect)
+
+
+def _point(mass: float, z: float) -> str:
+    i = POINT_INERTIA
+    return f'<inertial pos="0 0 {z:.6f}" mass="{mass:.6f}" diaginertia="{i} {i} {i}"/>'
+
+
+def build_xml(params: Params, payload_kg: float = 0.0) -> str:
+    """MJCF of the robot and a pre-allocated ground, from the parameters."""
+    r = params.robot
+    limits = dict(hip=r.hip_torque_limit_nm, knee=r.knee_torque_limit_nm,
+                  ankle=r.ankle_torque_limit_nm)
+    toe, heel, L0 = r.L7_toe_m, r.L8_heel_m, r.L0_m
+    sole_cx = 0.5 * (toe - heel)
+    sole_hx = 0.5 * (toe + heel)
+    legs = []
+    for side, y in LEG_Y.items():
+        legs.append(f"""
+      <body name="{side}_thigh" pos="0 {y} 0">
+        <joint name="{side}_hip" type="hinge" axis="0 -1 0"/>
+        {_point(r.knee_mass_kg, -r.L2_m)}
+        <geom name="{side}_thigh_g" type="capsule" fromto="0 0 0 0 0 {-r.L2_m}" size="0.018"
+              rgba="0.30 0.45 0.75 1" class="body"/>
+        <body name="{side}_shank" pos="0 0 {-r.L2_m}">
+          <joint name="{side}_knee" type="hinge" axis="0 -1 0"/>
+          {_point(r.ankle_mass_kg, -r.L1_m)}
+          <geom name="{side}_shank_g" type="capsule" fromto="0 0 0 0 0 {-r.L1_m}" size="0.016"
+                rgba="0.35 0.55 0.85 1" class="body"/>
+          <body name="{side}_foot" pos="0 0 {-r.L1_m}">
+            <joint name="{side}_ankle" type="hinge" axis="0 -1 0"/>
+            {_point(r.sole_mass_kg, -L0)}
+            <geom name="{side}_foot_link" type="capsule" fromto="0 0 0 0 0 {-L0 + 0.012}"
+                  size="0.012" rgba="0.35 0.55 0.85 1" contype="0" conaffinity="0"/>
+            <geom name="{side}_sole" type="box" class="foot"
+                  pos="{sole_cx} 0 {-L0 + SOLE_HALF_THICKNESS_M}"
+                  size="{sole_hx} 0.035 {SOLE_HALF_THICKNESS_M}"/>
+            <site name="{side}_sole_pt" pos="0 0 {-L0}" size="0.006" rgba="1 1 0 1"/>
+            <site name="{side}_toe" type="box" pos="{toe - 0.015} 0 {-L0}"
+                  size="0.02 0.05 0.015" rgba="1 0.3 0.3 0.3"/>
+            <site name="{side}_heel" type="box" pos="{-heel + 0.015} 0 {-L0}"
+                  size="0.02 0.05 0.015" rgba="0.3 1 0.3 0.3"/>
+          </body>
+        </body>
+      </body>""")
+    grounds = "\n".join(
+        f'    <body name="ground_{i}" pos="0 0 {-10 - i}"><geom name="ground_{i}" type="box" '
+        f'size="1 {GROUND_HALF_WIDTH_M} {GROUND_THICKNESS_M / 2}" material="ground" '
+        f'class="ground"/></body>'
+        for i in range(N_GROUND)
+    )
+    actuators = "\n".join(
+        f'    <motor name="{j}_motor" joint="{j}" gear="1" ctrllimited="true" '
+        f'ctrlrange="{-limits[j[2:]]} {limits[j[2:]]}"/>'
+        for j in JOINTS
+    )
+    sensors = "\n".join(
+        [f'    <jointpos name="{j}_pos" joint="{j}"/>' for j in JOINTS]
+        + [f'    <jointvel name="{j}_vel" joint="{j}"/>' for j in JOINTS]
+        + [f'    <touch name="{t}_touch" site="{t}"/>' for t in TOUCH]
+    )
+    payload = _point(payload_kg, 0.5 * r.L3_m) if payload_kg > 0 else ""
+    payload_body = f'<body name="payload" pos="0 0 0">{payload}</body>' if payload else ""
+    return f"""<mujoco model="biped_slope">
+  <compiler angle="radian" inertiafromgeom="false"/>
+  <option timestep="{params.sim.dt_s}" integrator="implicitfast" cone="elliptic"/>
+  <size memory="4M"/>
+  <visual><global offwidth="960" offheight="540"/></visual>
+  <asset>
+    <texture name="grid" type="2d" builtin="checker" rgb1="0.55 0.52 0.45" rgb2="0.45 0.42 0.36"
+             width="64" height="64"/>
+    <material name="ground" texture="grid" texrepeat="8 2" texuniform="true"/>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.8 0.9 1" rgb2="1 1 1"
+             width="32" height="32"/>
+  </asset>
+  <default>
+    <joint armature="{r.armature_kgm2}" damping="{r.joint_damping_nms}"/>
+    <default class="body"><geom contype="1" conaffinity="0" condim="3"
+                                friction="{r.friction}"/></default>
+    <default class="foot"><geom contype="1" conaffinity="0" condim="3" friction="{r.friction}"
+                                rgba="0.2 0.2 0.25 1"/></default>
+    <default class="ground"><geom contype="0" conaffinity="1" condim="3" friction="{r.friction}"
+                                  solref="0.002 1"/></default>
+  </default>
+  <worldbody>
+    <light name="sun" directional="true" pos="0 -1 3" dir="0 1 -3"/>
+{grounds}
+    <body name="torso" pos="0 0 0">
+      <joint name="root_x" type="slide" axis="1 0 0" armature="0" damping="0"/>
+      <joint name="root_z" type="slide" axis="0 0 1" armature="0" damping="0"/>
+      <joint name="root_pitch" type="hinge" axis="0 -1 0" armature="0" damping="0"/>
+      {_point(r.hip_mass_kg, 0.0)}
+      <geom name="pelvis_g" type="capsule" fromto="0 0.07 0 0 -0.07 0" size="0.03"
+            rgba="0.8 0.8 0.85 1" class="body"/>
+      <geom name="torso_g" type="capsule" fromto="0 0 0 0 0 {r.L3_m}" size="0.025"
+            rgba="0.8 0.8 0.85 1" class="body"/>
+      <body name="torso_top" pos="0 0 {r.L3_m}">
+        {_point(r.torso_mass_kg, 0.0)}
+        <geom name="head_g" type="sphere" size="0.035" rgba="0.9 0.6 0.3 1" class="body"/>
+      </body>
+      {payload_body}
+{''.join(legs)}
+    </body>
+  </worldbody>
+  <actuator>
+{actuators}
+  </actuator>
+  <sensor>
+{sensors}
+  </sensor>
+</mujoco>
+"""
+
+
+@dataclass
+class Truth:
+    """Ground truth the plant can report (scoring and ``info`` only)."""
+
+    hip_x_m: float
+    hip_z_m: float
+    torso_pitch_rad: float  # torso lean from vertical, positive backwards
+
+
+def standing_posture(params: Params, rear_m: float) -> tuple[np.ndarray, float, float]:
+    """Joint angles (physical order) for double stance on flat ground.
+
+    The right foot's sole point is at x = 0, the left one at ``-rear_m``; the hip stands over
+    the midpoint at ``gait.hip_height_m``, torso upright, soles level, knees bent forward.
+    Returns (joint angles, hip x, hip z).
+    """
+    r, g = params.robot, params.gait
+    hip = np.array([-0.5 * rear_m, g.hip_height_m])
+    q = np.zeros(6)
+    for leg, x in ((0, -rear_m), (1, 0.0)):
+        ankle = np.array([x, r.L0_m])
+        d_vec = hip - ankle
+        d = float(np.hypot(*d_vec))
+        beta = math.acos((r.L1_m**2 + d**2 - r.L2_m**2) / (2 * r.L1_m * d))
+        phi_shank_up = math.atan2(d_vec[1], d_vec[0]) - beta  # ankle -> knee, knee forward
+        knee = ankle + r.L1_m * np.array([math.cos(phi_shank_up), math.sin(phi_shank_up)])
+        phi_thigh_up = math.atan2(*(hip - knee)[::-1])  # knee -> hip
+        phi_thigh = phi_thigh_up - math.pi  # hip -> knee
+        phi_shank = phi_shank_up - math.pi  # knee -> ankle
+        q[3 * leg + 0] = phi_thigh - (0.5 * math.pi - math.pi)  # hip: thigh rel. to -torso
+        q[3 * leg + 1] = phi_shank - phi_thigh  # knee
+        q[3 * leg + 2] = -0.5 * math.pi - phi_shank  # ankle: foot link straight down
+    q = (q + math.pi) % (2 * math.pi) - math.pi
+    return q, float(hip[0]), float(hip[1])
+
+
+class Plant:
+    """MuJoCo model + data of the robot, with sensor reads and torque application."""
+
+    def __init__(self, params: Params, terrain: Terrain | None = None,
+                 payload_kg: float = 0.0) -> None:
+        if payload_kg < 0 or not math.isfinite(payload_kg):
+            raise ValueError(f"payload_kg = {payload_kg}: must be a finite number >= 0")
+        self.params = params
+        self.xml = build_xml(params, payload_kg)
+        self.model = mujoco.MjModel.from_xml_string(self.xml)
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self.dt = m.opt.timestep
+        self._ground_ids = [m.geom(f"ground_{i}").id for i in range(N_GROUND)]
+        self._ground_bodies = [m.body(f"ground_{i}").id for i in range(N_GROUND)]
+        self.jnt_qadr = np.array([m.jnt_qposadr[m.joint(j).id] for j in JOINTS])
+        self.jnt_vadr = np.array([m.jnt_dofadr[m.joint(j).id] for j in JOINTS])
+        self.foot_geoms = frozenset(m.geom(f"{s}_sole").id for s in "LR")
+        self.torso_id = m.body("torso").id
+        self.robot_geoms = frozenset(
+            i for i in range(m.ngeom) if m.body_rootid[m.geom_bodyid[i]] == self.torso_id
+        )
+        self.sole_site = {s: m.site(f"{s}_sole_pt").id for s in "LR"}
+        sd = self.data.sensordata
+        self.q = sd[0:6]  # views into sensordata: joint angles [rad]
+        self.qd = sd[6:12]  # joint velocities [rad/s]
+        self.touch = sd[12:16]  # normal forces at L toe, L heel, R toe, R heel [N]
+        self.terrain = Terrain([])
+        self.set_terrain(terrain if terrain is not None else Terrain([]))
+
+    # --- terrain ----------------------------------------------------------------------------
+    def set_terrain(self, terrain: Terrain) -> None:
+        """Move the pre-allocated ground boxes onto ``terrain`` (no recompilation).
+
+        Each box is the only geom of a static body: the body is moved, and the geom's size
+        with its bounding volumes (``geom_rbound``, ``geom_aabb`` and the body's BVH node,
+        which MuJoCo's midphase reads) are resized together.
+        """
+        if not isinstance(terrain, Terrain):
+            terrain = Terrain(terrain)
+        m = self.model
+        boxes = terrain.boxes(GROUND_THICKNESS_M)
+        for i, (gid, bid) in enumerate(zip(self._ground_ids, self._ground_bodies, strict=True)):
+            if i < len(boxes):
+                cx, cz, half, a = boxes[i]
+                size = (half, GROUND_HALF_WIDTH_M, GROUND_THICKNESS_M / 2)
+                pos = (cx, 0.0, cz)
+                # rotation about +y by -a tilts the box's +x axis up by a (uphill positive)
+                quat = (math.cos(-a / 2), 0.0, math.sin(-a / 2), 0.0)
+            else:  # unused: parked far below the course
+                size = (1.0, GROUND_HALF_WIDTH_M, GROUND_THICKNESS_M / 2)
+                pos, quat = (0.0, 0.0, -10.0 - i), (1.0, 0.0, 0.0, 0.0)
+            m.body_pos[bid] = pos
+            m.body_quat[bid] = quat
+            m.geom_size[gid] = size
+            m.geom_rbound[gid] = float(np.linalg.norm(size))
+            m.geom_aabb[gid] = (0.0, 0.0, 0.0, *size)
+            m.bvh_aabb[m.body_bvhadr[bid]] = (0.0, 0.0, 0.0, *size)
+        self.terrain = terrain
+
+    # --- state ------------------------------------------------------------------------------
+    def reset(self, rear_m: float | None = None) -> None:
+        """Double stance on the flat start: right sole point at x = 0, left one behind."""
+        g = self.params.gait
+        rear = 0.5 * g.D_m if rear_m is None else rear_m
+        q, hx, hz = standing_posture(self.params, rear)
+        d = self.data
+        mujoco.mj_resetData(self.model, d)
+        d.qpos[0], d.qpos[1], d.qpos[2] = hx, hz + 1e-4, 0.0
+        d.qpos[self.jnt_qadr] = q
+        mujoco.mj_forward(self.model, d)
+
+    def step(self, tau: np.ndarray, nstep: int = 1) -> None:
+        """Apply joint torques (physical order, N·m) and advance ``nstep`` physics steps."""
+        self.data.ctrl[:] = tau
+        mujoco.mj_step(self.model, self.data, nstep)
+
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    # --- ground truth (never given to the controller) ---------------------------------------
+    def sole_point(self, side: str) -> tuple[float, float]:
+        p = self.data.site_xpos[self.sole_site[side]]
+        return float(p[0]), float(p[2])
+
+    def truth(self) -> Truth:
+        qp = self.data.qpos
+        return Truth(float(qp[0]), float(qp[1]), float(qp[2]))
+
+    def non_foot_ground_contact(self) -> bool:
+        """True when any robot geom other than a sole touches the ground."""
+        d = self.data
+        for i in range(d.ncon):
+            g1, g2 = d.contact.geom1[i], d.contact.geom2[i]
+            for g in (g1, g2):
+                if g in self.robot_geoms and g not in self.foot_geoms:
+                    return True
+        return False
+
+    def is_unstable(self) -> bool:
+        d = self.data
+        return bool(
+            not np.all(np.isfinite(d.qpos)) or not np.all(np.isfinite(d.qvel))
+            or d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
+        )

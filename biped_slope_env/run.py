@@ -1,0 +1,134 @@
+"""Run the standalone controller on the plant: the loop terrain -> plant -> sensors -> controller.
+
+``run_episode`` is the one place that couples them outside the env; the env, the paper
+reproduction, the tests and the benchmarks all use it (or ``Simulation``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .controller.walker import Phase, Walker
+from .params import DEFAULT_PARAMS, Params
+from .plant import Plant
+from .terrain import Terrain
+
+__all__ = ["Simulation", "EpisodeLog", "run_episode", "FALL_HIP_HEIGHT_M", "FALL_TILT_RAD"]
+
+FALL_HIP_HEIGHT_M = 0.22  # hip closer than this to the ground below it: fallen
+FALL_TILT_RAD = math.radians(45.0)  # torso tilted further than this: fallen
+
+
+@dataclass
+class EpisodeLog:
+    """Per-tick traces (recorded every ``every`` ticks) and the outcome of one run."""
+
+    t: list = field(default_factory=list)
+    q: list = field(default_factory=list)
+    tau: list = field(default_factory=list)
+    hip: list = field(default_factory=list)  # world (x, z) [m], ground truth
+    soles: list = field(default_factory=list)  # world (xL, zL, xR, zR) [m], ground truth
+    cog: list = field(default_factory=list)  # controller's COG in its frame [m]
+    cog_target: list = field(default_factory=list)
+    tip: list = field(default_factory=list)  # controller's swing tip in its frame [m]
+    tip_ref: list = field(default_factory=list)
+    torso_deg: list = field(default_factory=list)  # controller's θ3 - 90° [deg]
+    phase: list = field(default_factory=list)
+    support: list = field(default_factory=list)
+    estimate_deg: list = field(default_factory=list)
+    fallen: bool = False
+    fall_reason: str = ""
+    steps: int = 0
+
+
+class Simulation:
+    """A plant and a walker stepping together, with ground-truth fall detection."""
+
+    def __init__(self, params: Params = DEFAULT_PARAMS, terrain: Terrain | None = None,
+                 payload_kg: float = 0.0, plant: Plant | None = None,
+                 walker: Walker | None = None) -> None:
+        self.params = params
+        self.plant = plant or Plant(params, terrain, payload_kg=payload_kg)
+        if terrain is not None and plant is not None:
+            self.plant.set_terrain(terrain)
+        self.walker = walker or Walker(params)
+        self.reset()
+
+    def reset(self, terrain: Terrain | None = None) -> None:
+        if terrain is not None:
+            self.plant.set_terrain(terrain)
+        self.plant.reset()
+        self.walker.reset(self.plant.q, self.plant.qd, support=1)
+        self.fallen = False
+        self.fall_reason = ""
+
+    def tick(self) -> np.ndarray:
+        """One control tick: sensors -> controller -> torques -> one physics step."""
+        p = self.plant
+        tau = self.walker.step(p.data.time, p.q, p.qd, p.touch)
+        p.step(tau)
+        return tau
+
+    def check_fall(self) -> bool:
+        """Ground truth: hip height above the ground below it, torso tilt, body contact."""
+        p = self.plant
+        hx, hz, pitch = p.data.qpos[0], p.data.qpos[1], p.data.qpos[2]
+        reason = ""
+        if p.is_unstable():
+            reason = "simulation unstable"
+        elif hz - p.terrain.height(hx) < FALL_HIP_HEIGHT_M:
+            reason = "hip too low"
+        elif abs(pitch) > FALL_TILT_RAD:
+            reason = "torso tilted"
+        elif p.non_foot_ground_contact():
+            reason = "body touched the ground"
+        if reason:
+            self.fallen, self.fall_reason = True, reason
+        return self.fallen
+
+
+def run_episode(params: Params = DEFAULT_PARAMS, terrain: Terrain | None = None,
+                steps: int = 10, max_time_s: float | None = None, record_every: int = 0,
+                sim: Simulation | None = None,
+                check_every: int = 20) -> tuple[Simulation, EpisodeLog]:
+    """Walk until ``steps`` steps have landed, a fall, or ``max_time_s``."""
+    sim = sim or Simulation(params, terrain)
+    if sim.plant.terrain is not terrain and terrain is not None:
+        sim.reset(terrain)
+    g = params.gait
+    if max_time_s is None:
+        max_time_s = g.settle_s + steps * (g.T_s + g.double_support_s + 2.0)
+    log = EpisodeLog()
+    w = sim.walker
+    n = int(round(max_time_s / params.sim.dt_s))
+    for i in range(n):
+        tau = sim.tick()
+        if i % check_every == 0 and sim.check_fall():
+            break
+        if record_every and i % record_every == 0:
+            _record(log, sim, tau)
+        if len(w.records) >= steps:
+            break
+    log.fallen, log.fall_reason, log.steps = sim.fallen, sim.fall_reason, len(w.records)
+    return sim, log
+
+
+def _record(log: EpisodeLog, sim: Simulation, tau: np.ndarray) -> None:
+    w, p, k = sim.walker, sim.plant, sim.walker.kin
+    log.t.append(p.data.time)
+    log.q.append(p.q.copy())
+    log.tau.append(tau.copy())
+    log.hip.append((p.data.qpos[0], p.data.qpos[1]))
+    log.soles.append((*p.sole_point("L"), *p.sole_point("R")))
+    log.cog.append(k.cog.copy())
+    log.cog_target.append((w.sx_d, w.sy_d))
+    log.tip.append(k.pts[7].copy())
+    moving = w.phase in (Phase.SWING, Phase.ARC)
+    log.tip_ref.append(w._ref.x[:2].copy() if moving else (np.nan, np.nan))
+    log.torso_deg.append(math.degrees(k.th[3]) - 90.0)
+    log.phase.append(int(w.phase))
+    log.support.append(w.support)
+    log.estimate_deg.append(w.slope_estimate_deg)

@@ -1,0 +1,208 @@
+"""Slope profiles: a flat start, then ``(x_start_m, angle_deg)`` segments, height continuous.
+
+``x`` is measured forward from the initial support ankle (which stands on the flat start at
+x = 0); each segment runs from its ``x_start_m`` to the next one's, the last one to the end of
+the course. Angles are inclinations in degrees, positive uphill.
+
+This module is pure geometry: the plant turns ``Terrain.boxes()`` into MuJoCo geoms, and the
+height and inclination queries are ground truth for ``info`` and scoring only. The controller
+never imports it.
+
+Named sets (``SLOPE_SETS``) are lists of terrains used by the benchmark; ``sample_terrain`` draws
+the default training distribution.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = [
+    "Terrain",
+    "MAX_SEGMENTS",
+    "MIN_START_M",
+    "MAX_ANGLE_DEG",
+    "COURSE_END_M",
+    "SLOPE_SETS",
+    "slope_set",
+    "sample_terrain",
+    "parse_terrain",
+]
+
+MAX_SEGMENTS = 7  # segments after the flat start (the plant pre-allocates one box each)
+MIN_START_M = 0.17  # a slope must start in front of the initial support toe (0.16 m)
+MAX_ANGLE_DEG = 35.0  # steepest inclination accepted, up or down
+COURSE_END_M = 30.0  # the last segment runs to here
+FLAT_BEGIN_M = -3.0  # the flat start begins here (behind the robot)
+
+
+@dataclass(frozen=True)
+class Terrain:
+    """A validated ground profile. Build with ``Terrain([(0.22, 7.18)])``."""
+
+    segments: tuple[tuple[float, float], ...] = ()
+
+    def __init__(self, segments: Iterable[Sequence[float]] = ()) -> None:
+        object.__setattr__(self, "segments", _validate(segments))
+        xs = [FLAT_BEGIN_M] + [s for s, _ in self.segments] + [COURSE_END_M]
+        angles = [0.0] + [a for _, a in self.segments]
+        heights = [0.0]
+        for i, a in enumerate(angles):
+            heights.append(heights[-1] + (xs[i + 1] - xs[i]) * math.tan(math.radians(a)))
+        object.__setattr__(self, "_xs", np.array(xs))
+        object.__setattr__(self, "_angles_deg", np.array(angles))
+        object.__setattr__(self, "_heights", np.array(heights))
+
+    # --- ground truth queries (scoring and info only) -----------------------------------------
+    def _index(self, x: float) -> int:
+        i = int(np.searchsorted(self._xs, x, side="right")) - 1
+        return min(max(i, 0), len(self._angles_deg) - 1)
+
+    def height(self, x: float) -> float:
+        """Ground height [m] at horizontal position ``x`` [m]."""
+        i = self._index(x)
+        slope = math.tan(math.radians(self._angles_deg[i]))
+        return float(self._heights[i] + (x - self._xs[i]) * slope)
+
+    def angle_deg(self, x: float) -> float:
+        """Ground inclination [deg] at ``x`` [m] (the segment's angle; right-continuous)."""
+        return float(self._angles_deg[self._index(x)])
+
+    @property
+    def breakpoints(self) -> np.ndarray:
+        """x [m] of every segment start, the flat start's excluded."""
+        return self._xs[1:-1].copy()
+
+    def polyline(self) -> tuple[np.ndarray, np.ndarray]:
+        """(x, z) vertices of the surface from the flat start to the course end [m]."""
+        return self._xs.copy(), self._heights.copy()
+
+    def boxes(self, thickness_m: float = 0.1) -> list[tuple[float, float, float, float]]:
+        """One box per segment, top face on the surface: (cx, cz, half_length, angle_rad)."""
+        out = []
+        for i, a_deg in enumerate(self._angles_deg):
+            a = math.radians(a_deg)
+            x0, x1 = self._xs[i], self._xs[i + 1]
+            z0, z1 = self._heights[i], self._heights[i + 1]
+            half = 0.5 * math.hypot(x1 - x0, z1 - z0)
+            nx, nz = -math.sin(a), math.cos(a)  # upward normal of the segment
+            cx = 0.5 * (x0 + x1) - nx * thickness_m / 2
+            cz = 0.5 * (z0 + z1) - nz * thickness_m / 2
+            out.append((float(cx), float(cz), float(half), a))
+        return out
+
+    def __repr__(self) -> str:
+        return f"Terrain({list(self.segments)!r})"
+
+
+def _validate(segments: Iterable[Sequence[float]]) -> tuple[tuple[float, float], ...]:
+    if isinstance(segments, Terrain):
+        return segments.segments
+    try:
+        items = list(segments)
+    except TypeError:
+        raise ValueError(
+            f"terrain must be a list of (x_start_m, angle_deg) pairs, got {segments!r}"
+        ) from None
+    if len(items) > MAX_SEGMENTS:
+        raise ValueError(f"terrain has {len(items)} segments: at most {MAX_SEGMENTS} are allowed")
+    out: list[tuple[float, float]] = []
+    for k, seg in enumerate(items):
+        try:
+            x, a = seg
+            x, a = float(x), float(a)
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"terrain segment {k} = {seg!r}: must be a pair of numbers (x_start_m, angle_deg)"
+            ) from None
+        if not (math.isfinite(x) and math.isfinite(a)):
+            raise ValueError(f"terrain segment {k} = {seg!r}: values must be finite")
+        if abs(a) > MAX_ANGLE_DEG:
+            raise ValueError(
+                f"terrain segment {k}: angle {a} deg is beyond the supported range "
+                f"[-{MAX_ANGLE_DEG}, {MAX_ANGLE_DEG}] deg"
+            )
+        if x < MIN_START_M:
+            raise ValueError(
+                f"terrain segment {k}: x_start {x} m is behind the robot's initial support toe; "
+                f"slopes must start at x >= {MIN_START_M} m"
+            )
+        if x >= COURSE_END_M:
+            raise ValueError(
+                f"terrain segment {k}: x_start {x} m is beyond the course end {COURSE_END_M} m"
+            )
+        if out and x <= out[-1][0]:
+            raise ValueError(
+                f"terrain segment {k}: x_start {x} m must be greater than the previous one "
+                f"({out[-1][0]} m): starts must be strictly increasing"
+            )
+        out.append((x, a))
+    return tuple(out)
+
+
+def parse_terrain(text: str) -> Terrain:
+    """Parse ``"0.3:9.5,1.1:-4"`` (``x_start:angle_deg`` pairs) into a Terrain."""
+    text = text.strip()
+    if text in ("", "flat"):
+        return Terrain([])
+    segs = []
+    for part in text.split(","):
+        try:
+            x, a = part.split(":")
+            segs.append((float(x), float(a)))
+        except ValueError:
+            raise ValueError(
+                f"bad terrain segment {part!r} in {text!r}: expected x_start_m:angle_deg, "
+                "e.g. '0.3:9.5,1.1:-4'"
+            ) from None
+    return Terrain(segs)
+
+
+def sample_terrain(
+    rng: np.random.Generator,
+    n_segments: tuple[int, int] = (1, 2),
+    angle_deg: tuple[float, float] = (-15.0, 15.0),
+    start_m: tuple[float, float] = (0.17, 0.6),
+    spacing_m: tuple[float, float] = (0.4, 1.0),
+) -> Terrain:
+    """The default training distribution: 1-2 segments, angles in ±15°, first start 0.17-0.6 m."""
+    n = int(rng.integers(n_segments[0], n_segments[1] + 1))
+    x = float(rng.uniform(*start_m))
+    segs = []
+    for _ in range(n):
+        segs.append((round(x, 4), round(float(rng.uniform(*angle_deg)), 3)))
+        x += float(rng.uniform(*spacing_m))
+    return Terrain(segs)
+
+
+def _single(angles: Sequence[float], start: float = 0.22) -> list[Terrain]:
+    return [Terrain([(start, a)]) for a in angles]
+
+
+SLOPE_SETS: dict[str, list[Terrain]] = {
+    "flat": [Terrain([])],
+    "paper": [Terrain([(0.22, 7.18)])],
+    "uphill": _single([3.0, 5.0, 7.18, 10.0, 15.0, 20.0]),
+    "downhill": _single([-3.0, -5.0, -7.18, -10.0]),
+    "mixed": [
+        Terrain([(0.22, 7.0), (0.8, -5.0)]),
+        Terrain([(0.22, -5.0), (0.8, 7.0)]),
+        Terrain([(0.3, 10.0), (0.9, 0.0), (1.3, -6.0)]),
+        Terrain([(0.25, -8.0), (0.75, 4.0)]),
+    ],
+    "steep": _single([20.0, 25.0, 30.0, -12.0, -15.0]),
+}
+
+
+def slope_set(name: str, n_random: int = 8, seed: int = 12345) -> list[Terrain]:
+    """A named set of terrains; ``train`` draws ``n_random`` from the default distribution."""
+    if name == "train":
+        rng = np.random.default_rng(seed)
+        return [sample_terrain(rng) for _ in range(n_random)]
+    if name not in SLOPE_SETS:
+        allowed = ", ".join(sorted([*SLOPE_SETS, "train"]))
+        raise ValueError(f"unknown slope set {name!r}: choose one of {allowed}")
+    return list(SLOPE_SETS[name])
