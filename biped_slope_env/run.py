@@ -16,10 +16,27 @@ from .params import DEFAULT_PARAMS, Params
 from .plant import Plant
 from .terrain import Terrain
 
-__all__ = ["Simulation", "EpisodeLog", "run_episode", "FALL_HIP_HEIGHT_M", "FALL_TILT_RAD"]
+__all__ = ["Simulation", "EpisodeLog", "StepTruth", "run_episode", "FALL_HIP_HEIGHT_M", "FALL_TILT_RAD"]
 
 FALL_HIP_HEIGHT_M = 0.22  # hip closer than this to the ground below it: fallen
 FALL_TILT_RAD = math.radians(45.0)  # torso tilted further than this: fallen
+
+
+@dataclass
+class StepTruth:
+    """Ground truth at one landing (scoring only): where the feet are and what is under them."""
+
+    step: int
+    estimate_deg: float  # the controller's estimate for the landed foot's plane
+    true_deg: float  # the true inclination under the landed foot (its sole centre)
+    both_on_slope: bool  # both feet wholly on one segment of the same (non-flat) angle
+    landed_x_m: float
+    support_x_m: float
+    support_slip_m: float  # how far the support sole point moved during that step
+
+    @property
+    def error_deg(self) -> float:
+        return self.estimate_deg - self.true_deg
 
 
 @dataclass
@@ -39,6 +56,10 @@ class EpisodeLog:
     phase: list = field(default_factory=list)
     support: list = field(default_factory=list)
     estimate_deg: list = field(default_factory=list)
+    truth: list = field(default_factory=list)  # StepTruth per landing
+    max_abs_tau: np.ndarray = field(default_factory=lambda: np.zeros(6))
+    saturated_ticks: int = 0
+    ticks: int = 0
     fallen: bool = False
     fall_reason: str = ""
     steps: int = 0
@@ -102,18 +123,52 @@ def run_episode(params: Params = DEFAULT_PARAMS, terrain: Terrain | None = None,
     if max_time_s is None:
         max_time_s = g.settle_s + steps * (g.T_s + g.double_support_s + 2.0)
     log = EpisodeLog()
-    w = sim.walker
+    w, p = sim.walker, sim.plant
+    limits = w.dob.limits
     n = int(round(max_time_s / params.sim.dt_s))
+    n_rec = 0
+    support_start = p.sole_point("LR"[w.support])
     for i in range(n):
         tau = sim.tick()
+        np.maximum(log.max_abs_tau, np.abs(tau), out=log.max_abs_tau)
+        log.saturated_ticks += bool(np.any(np.abs(tau) >= limits - 1e-9))
+        log.ticks += 1
         if i % check_every == 0 and sim.check_fall():
             break
         if record_every and i % record_every == 0:
             _record(log, sim, tau)
-        if len(w.records) >= steps:
+        if len(w.records) > n_rec:  # a landing: the roles have just swapped
+            n_rec = len(w.records)
+            log.truth.append(_step_truth(sim, w.records[-1], support_start))
+            support_start = p.sole_point("LR"[w.support])
+        if n_rec >= steps:
             break
     log.fallen, log.fall_reason, log.steps = sim.fallen, sim.fall_reason, len(w.records)
     return sim, log
+
+
+def _foot_span(sim: Simulation, side: str) -> tuple[float, float, float]:
+    """World x of heel, sole centre and toe of one foot (ground truth)."""
+    p, r = sim.plant, sim.params.robot
+    m, d = p.model, p.data
+    R = d.xmat[m.body(f"{side}_foot").id].reshape(3, 3)
+    ux = R[0, 0]  # cos of the sole's inclination
+    x0 = p.sole_point(side)[0]
+    return x0 - r.L8_heel_m * ux, x0 + 0.5 * (r.L7_toe_m - r.L8_heel_m) * ux, x0 + r.L7_toe_m * ux
+
+
+def _step_truth(sim: Simulation, rec, support_start) -> StepTruth:
+    p = sim.plant
+    ter = p.terrain
+    landed, support = "LR"[rec.support], "LR"[1 - rec.support]
+    spans = {s: _foot_span(sim, s) for s in (landed, support)}
+    angles = {s: {ter.angle_deg(x) for x in (sp[0], sp[2])} for s, sp in spans.items()}
+    one = angles[landed] == angles[support] and len(angles[landed]) == 1
+    both_on_slope = one and next(iter(angles[landed])) != 0.0
+    now = p.sole_point(support)
+    slip = float(np.hypot(now[0] - support_start[0], now[1] - support_start[1]))
+    return StepTruth(rec.step, rec.estimate_deg, ter.angle_deg(spans[landed][1]), both_on_slope,
+                     spans[landed][1], spans[support][1], slip)
 
 
 def _record(log: EpisodeLog, sim: Simulation, tau: np.ndarray) -> None:

@@ -14,6 +14,9 @@ Measured, and changed from the design note: switching the support ankle's J_n do
 foot's own inertia whenever a support touch sensor went off made a limit cycle (the support
 foot rocked toe-heel every 0.1 s with the ankle torque at its limit, sensors off 91% of single
 support). With J_n kept at the chain's value the sensors are off 3% of the time (lift-off).
+In double support, where the rear foot does unload, the support ankle's J_n is the armature
+plus the foot alone for the whole phase (switched by the gait phase, not by a sensor): that
+removed the ±40 N·m chatter of the rear ankle (saturated ticks 4.8% -> see the README).
 """
 
 from __future__ import annotations

@@ -51,6 +51,7 @@ __all__ = ["Walker", "Phase", "StepRecord", "Sensors"]
 ARC_BLOCK_RAD = math.radians(1.5)  # foot-angle error that means the arc is blocked
 ARC_MAX_RAD = math.radians(40.0)  # the arc never rotates further than this
 MIN_AIRBORNE_S = 0.1  # a touch counts as a landing only after this long off the ground
+LIFTOFF_FRACTION = 0.25  # ... and not in this first fraction of the swing period
 ESTIMATE_WINDOW_S = 0.1  # average the landed foot's angle over the end of double support
 COG_RATE_M_S = 0.05  # the COG-x target moves no faster than this [m/s]
 # inclinometer (controller/inclinometer.py) and re-anchoring of the support plane estimate
@@ -116,6 +117,7 @@ class Walker:
         self.dob = DisturbanceObserver(params.gains.dob_cutoff_rad_s, params.sim.dt_s, lim)
         self.dob_inertia_scale = dob_inertia_scale
         self.touch_threshold = r.touch_threshold_n
+        self.foot_inertia = r.sole_mass_kg * r.L0_m**2  # a foot about its ankle [kg m²]
         self._psi = np.zeros(6)
         self._qdd = np.zeros(6)
         self._qdd_phys = np.zeros(6)
@@ -221,6 +223,8 @@ class Walker:
             k = perm[i]
             self._qdd_phys[k] = SIGN[i] * self._qdd[i]
             self._Jn[k] = self.dob_inertia_scale * (arm + kin.Mdiag[i])
+        if hold:  # both feet down: the rear ankle may unload, its foot alone is safe for J_n
+            self._Jn[perm[0]] = self.dob_inertia_scale * (arm + self.foot_inertia)
         return self.dob.step(self._qdd_phys, qd, self._Jn)
 
     # --- phases -----------------------------------------------------------------------------
@@ -286,7 +290,10 @@ class Walker:
             if (self.pending > PAUSE_ABOVE_RAD and self.paused_s < MAX_PAUSE_S):
                 self.paused_s += dt
             tau = t - self.t_step - self.paused_s
-            landed_ok = t - self.airborne_since > MIN_AIRBORNE_S
+            # a touch in the first part of the swing is a scuff (the foot is still behind the
+            # support foot and cannot be landing): keep swinging
+            landed_ok = (t - self.airborne_since > MIN_AIRBORNE_S
+                         and tau > LIFTOFF_FRACTION * p.T_s)
             if landed_ok and (sw_toe or sw_heel):
                 if sw_toe and sw_heel:
                     self.first_contact = "flat"

@@ -1,0 +1,53 @@
+"""End-to-end: the baseline controller walks in MuJoCo, on its own feet, over unknown slopes."""
+
+import numpy as np
+import pytest
+from conftest import walk
+
+from biped_slope_env.params import DEFAULT_PARAMS
+
+
+def _on_slope_errors(log):
+    return [abs(t.error_deg) for t in log.truth if t.both_on_slope]
+
+
+def test_paper_case_walks_and_estimates_the_slope(paper_run):
+    """Flat, then an unknown +7.18° from 0.22 m: 10 steps, estimates within 0.3°."""
+    sim, log = paper_run
+    assert not log.fallen, log.fall_reason
+    assert log.steps == 10
+    errors = _on_slope_errors(log)
+    assert len(errors) >= 5
+    assert max(errors) < 0.3
+    # the robot really climbed: the last landed foot is on the slope, above its start
+    assert sim.plant.terrain.height(log.truth[-1].landed_x_m) > 0.05
+
+
+def test_support_foot_does_not_slip_and_torques_stay_in_limits(paper_run):
+    _, log = paper_run
+    assert max(t.support_slip_m for t in log.truth) < 0.005
+    limits = np.array(DEFAULT_PARAMS.robot.torque_limits_nm * 2)
+    assert np.all(log.max_abs_tau <= limits + 1e-9)
+    assert log.saturated_ticks / log.ticks < 0.02
+
+
+def test_flat_ground_estimate_stays_honest(flat_run):
+    """Dead reckoning drifts; the swing-leg inclinometer keeps every landing within 0.5°."""
+    _, log = flat_run
+    assert not log.fallen and log.steps == 10
+    assert max(abs(t.error_deg) for t in log.truth) < 0.5
+    # and it advanced about D/2 per step
+    assert log.truth[-1].landed_x_m == pytest.approx(0.1 * 10 + 0.04, abs=0.03)
+
+
+@pytest.mark.parametrize("angle, tol", [
+    (3.0, 0.5), (5.0, 0.5), (10.0, 0.5), (15.0, 0.5), (20.0, 0.5),
+    (-3.0, 1.0), (-5.0, 1.0), (-7.18, 1.0), (-10.0, 1.0),
+])
+def test_single_slopes_walk_8_steps_with_good_estimates(angle, tol):
+    sim, log = walk(((0.22, angle),), 8)
+    assert not log.fallen, log.fall_reason
+    assert log.steps == 8
+    errors = _on_slope_errors(log)
+    assert errors, "the robot never stood on the slope with both feet"
+    assert max(errors) < tol
