@@ -74,6 +74,8 @@ def build_xml(params: Params, payload_kg: float = 0.0) -> str:
                   pos="{sole_cx} 0 {-L0 + SOLE_HALF_THICKNESS_M}"
                   size="{sole_hx} 0.035 {SOLE_HALF_THICKNESS_M}"/>
             <site name="{side}_sole_pt" pos="0 0 {-L0}" size="0.006" rgba="1 1 0 1"/>
+            <site name="{side}_toe_pt" pos="{toe} 0 {-L0}" size="0.004" rgba="1 0 0 1"/>
+            <site name="{side}_heel_pt" pos="{-heel} 0 {-L0}" size="0.004" rgba="0 1 0 1"/>
             <site name="{side}_toe" type="box" pos="{toe - 0.015} 0 {-L0}"
                   size="0.02 0.05 0.015" rgba="1 0.3 0.3 0.3"/>
             <site name="{side}_heel" type="box" pos="{-heel + 0.015} 0 {-L0}"

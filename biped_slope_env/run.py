@@ -16,7 +16,14 @@ from .params import DEFAULT_PARAMS, Params
 from .plant import Plant
 from .terrain import Terrain
 
-__all__ = ["Simulation", "EpisodeLog", "StepTruth", "run_episode", "FALL_HIP_HEIGHT_M", "FALL_TILT_RAD"]
+__all__ = ["Simulation", "EpisodeLog", "StepTruth", "run_episode", "FALL_HIP_HEIGHT_M",
+           "FALL_TILT_RAD", "STICK_POINTS"]
+
+# world points drawn as the stick figure: (body or site name, kind)
+STICK_POINTS = (("L_toe_pt", "site"), ("L_heel_pt", "site"), ("L_sole_pt", "site"),
+                ("L_foot", "body"), ("L_shank", "body"), ("torso", "body"), ("torso_top", "body"),
+                ("R_shank", "body"), ("R_foot", "body"), ("R_sole_pt", "site"),
+                ("R_heel_pt", "site"), ("R_toe_pt", "site"))
 
 FALL_HIP_HEIGHT_M = 0.22  # hip closer than this to the ground below it: fallen
 FALL_TILT_RAD = math.radians(45.0)  # torso tilted further than this: fallen
@@ -56,6 +63,8 @@ class EpisodeLog:
     phase: list = field(default_factory=list)
     support: list = field(default_factory=list)
     estimate_deg: list = field(default_factory=list)
+    true_support_deg: list = field(default_factory=list)  # ground truth under the support foot
+    sticks: list = field(default_factory=list)  # world (x, z) of STICK_POINTS, ground truth
     truth: list = field(default_factory=list)  # StepTruth per landing
     max_abs_tau: np.ndarray = field(default_factory=lambda: np.zeros(6))
     saturated_ticks: int = 0
@@ -187,3 +196,11 @@ def _record(log: EpisodeLog, sim: Simulation, tau: np.ndarray) -> None:
     log.phase.append(int(w.phase))
     log.support.append(w.support)
     log.estimate_deg.append(w.slope_estimate_deg)
+    side = "LR"[w.support]
+    log.true_support_deg.append(p.terrain.angle_deg(p.sole_point(side)[0]))
+    m, d = p.model, p.data
+    pts = []
+    for name, kind in STICK_POINTS:
+        v = d.site_xpos[m.site(name).id] if kind == "site" else d.xpos[m.body(name).id]
+        pts.append((v[0], v[2]))
+    log.sticks.append(np.array(pts))

@@ -11,7 +11,7 @@ from biped_slope_env.run import run_episode
 from biped_slope_env.terrain import Terrain
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def walk(segments: tuple = (), steps: int = 10):
     """(sim, log) of the baseline controller on ``segments`` (cached for the session)."""
     return run_episode(DEFAULT_PARAMS, Terrain(list(segments)), steps=steps)

@@ -69,7 +69,7 @@ def test_positions_jacobians_and_cog_match_mujoco(plant, support):
         dphi = -jr[1, dofs]  # hinge axes are -y
         j_sole = jac_site(plant.sole_site[sup])
 
-        def to_chain(j_point, r):
+        def to_chain(j_point, r, j_sole=j_sole, dphi=dphi):
             j = j_point - j_sole - np.outer([-r[1], r[0]], dphi)
             out = np.zeros((2, 6))
             for i in range(6):

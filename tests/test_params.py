@@ -2,7 +2,7 @@ import dataclasses
 
 import pytest
 
-from biped_slope_env.params import DEFAULT_PARAMS, GaitParams, Gains, Params, RobotParams, SimParams
+from biped_slope_env.params import DEFAULT_PARAMS, Gains, GaitParams, Params, RobotParams, SimParams
 
 
 def test_table_1_and_gait_are_the_papers():
