@@ -35,6 +35,7 @@ N_GROUND = MAX_SEGMENTS + 1
 GROUND_THICKNESS_M = 0.1
 GROUND_HALF_WIDTH_M = 0.4
 SOLE_HALF_THICKNESS_M = 0.005
+PAYLOAD_Z_M = 0.108  # a torso payload sits half-way up the torso (L3 / 2)
 POINT_INERTIA = 1e-6  # rotational inertia given to each point mass [kg m²] (keeps M regular)
 LEG_Y = {"L": 0.06, "R": -0.06}  # drawing offset of the legs in y (planar model: no effect)
 
@@ -99,8 +100,8 @@ def build_xml(params: Params, payload_kg: float = 0.0) -> str:
         + [f'    <jointvel name="{j}_vel" joint="{j}"/>' for j in JOINTS]
         + [f'    <touch name="{t}_touch" site="{t}"/>' for t in TOUCH]
     )
-    payload = _point(payload_kg, 0.5 * r.L3_m) if payload_kg > 0 else ""
-    payload_body = f'<body name="payload" pos="0 0 0">{payload}</body>' if payload else ""
+    # the payload body is always there (mass set at run time by Plant.set_payload)
+    payload_body = f'<body name="payload" pos="0 0 0">{_point(payload_kg, PAYLOAD_Z_M)}</body>'
     return f"""<mujoco model="biped_slope">
   <compiler angle="radian" inertiafromgeom="false"/>
   <option timestep="{params.sim.dt_s}" integrator="implicitfast" cone="elliptic"/>
@@ -215,8 +216,24 @@ class Plant:
         self.q = sd[0:6]  # views into sensordata: joint angles [rad]
         self.qd = sd[6:12]  # joint velocities [rad/s]
         self.touch = sd[12:16]  # normal forces at L toe, L heel, R toe, R heel [N]
+        self._payload_id = m.body("payload").id
+        self._friction_geoms = [*self._ground_ids, *(m.geom(f"{s}_sole").id for s in "LR")]
         self.terrain = Terrain([])
         self.set_terrain(terrain if terrain is not None else Terrain([]))
+
+    # --- task conditions (changed between episodes, no recompilation) -------------------------
+    def set_payload(self, kg: float) -> None:
+        """A point mass [kg] on the torso, half-way up (plant only: the controller is not told)."""
+        if not (math.isfinite(kg) and 0.0 <= kg <= 50.0):
+            raise ValueError(f"payload_kg = {kg}: must be a number in [0, 50] kg")
+        self.model.body_mass[self._payload_id] = kg
+        mujoco.mj_setConst(self.model, self.data)
+
+    def set_friction(self, mu: float) -> None:
+        """Sliding friction of feet and ground (MuJoCo uses the larger of the pair's)."""
+        if not (math.isfinite(mu) and mu > 0):
+            raise ValueError(f"friction = {mu}: must be a number > 0")
+        self.model.geom_friction[self._friction_geoms, 0] = mu
 
     # --- terrain ----------------------------------------------------------------------------
     def set_terrain(self, terrain: Terrain) -> None:

@@ -25,6 +25,7 @@ STICK_POINTS = (("L_toe_pt", "site"), ("L_heel_pt", "site"), ("L_sole_pt", "site
                 ("R_shank", "body"), ("R_foot", "body"), ("R_sole_pt", "site"),
                 ("R_heel_pt", "site"), ("R_toe_pt", "site"))
 
+VEL_WINDOW_S = 0.01  # encoder velocities are differences over this window (sets their noise)
 FALL_HIP_HEIGHT_M = 0.22  # hip closer than this to the ground below it: fallen
 FALL_TILT_RAD = math.radians(45.0)  # torso tilted further than this: fallen
 
@@ -85,6 +86,7 @@ class Simulation:
         if terrain is not None and plant is not None:
             self.plant.set_terrain(terrain)
         self.walker = walker or Walker(params)
+        self.set_sensor_noise(None)
         self.reset()
 
     def reset(self, terrain: Terrain | None = None) -> None:
@@ -95,12 +97,43 @@ class Simulation:
         self.fallen = False
         self.fall_reason = ""
 
+    def set_sensor_noise(self, rng: np.random.Generator | None, encoder_rad: float = 0.0,
+                         touch_n: float = 0.0) -> None:
+        """Gaussian noise on the encoders [rad] (and their velocities) and touch forces [N]."""
+        self._rng = rng if (encoder_rad > 0 or touch_n > 0) else None
+        self._enc_noise, self._touch_noise = encoder_rad, touch_n
+        self._q_noisy, self._qd_noisy, self._touch_noisy = np.zeros(6), np.zeros(6), np.zeros(4)
+
     def tick(self) -> np.ndarray:
         """One control tick: sensors -> controller -> torques -> one physics step."""
         p = self.plant
-        tau = self.walker.step(p.data.time, p.q, p.qd, p.touch)
+        if self._rng is None:
+            tau = self.walker.step(p.data.time, p.q, p.qd, p.touch)
+        else:
+            tau = self.walker.step(p.data.time, *self._noisy_sensors())
         p.step(tau)
         return tau
+
+    def run(self, n_ticks: int, check_every: int = 20) -> bool:
+        """Run up to ``n_ticks`` ticks, checking for a fall every ``check_every`` and at the end.
+
+        Returns True if the robot fell (the run stops at the check that saw it).
+        """
+        tick, check = self.tick, self.check_fall
+        for i in range(1, n_ticks + 1):
+            tick()
+            if (i % check_every == 0 or i == n_ticks) and check():
+                return True
+        return False
+
+    def _noisy_sensors(self):
+        p, rng = self.plant, self._rng
+        e = self._enc_noise
+        # angle noise, and the velocity as a difference of two readings VEL_WINDOW_S apart sees it
+        np.add(p.q, rng.normal(0.0, e, 6), out=self._q_noisy)
+        np.add(p.qd, rng.normal(0.0, e * 2**0.5 / VEL_WINDOW_S, 6), out=self._qd_noisy)
+        np.add(p.touch, rng.normal(0.0, self._touch_noise, 4), out=self._touch_noisy)
+        return self._q_noisy, self._qd_noisy, self._touch_noisy
 
     def check_fall(self) -> bool:
         """Ground truth: hip height above the ground below it, torso tilt, body contact."""

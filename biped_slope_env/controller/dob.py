@@ -28,9 +28,13 @@ __all__ = ["DisturbanceObserver", "dob_step"]
 
 
 @njit(cache=True)
-def dob_step(qdd_cmd, qd, qd_prev, Jn, limits, alpha, dt, tau_hat, tau):
-    """One tick of all six observers (physical order). Updates ``tau_hat`` and ``tau``."""
+def dob_step(qdd_cmd, qd, qd_prev, Jn, limits, alpha, dt, tau_hat, tau, work):
+    """One tick of all six observers (physical order). Updates ``tau_hat`` and ``tau``.
+
+    ``work[0]`` accumulates the mechanical work of last tick's torques, Σ_j |τ_j q̇_j| dt [J].
+    """
     for j in range(6):
+        work[0] += abs(tau[j] * qd[j]) * dt
         qdd_meas = (qd[j] - qd_prev[j]) / dt
         # the observer sees the torque that was really applied last tick (after saturation)
         tau_hat[j] += alpha * (tau[j] - Jn[j] * qdd_meas - tau_hat[j])
@@ -54,16 +58,18 @@ class DisturbanceObserver:
         self.tau_hat = np.zeros(6)  # disturbance estimate [N·m]
         self.tau = np.zeros(6)  # last applied torque [N·m]
         self.qd_prev = np.zeros(6)
+        self.work = np.zeros(1)  # Σ |τ q̇| dt since reset [J]
 
     def reset(self, qd: np.ndarray, tau_hat: np.ndarray | None = None) -> None:
         self.qd_prev[:] = qd
         self.tau_hat[:] = 0.0 if tau_hat is None else tau_hat
         self.tau[:] = self.tau_hat
+        self.work[0] = 0.0
 
     def set_cutoff(self, cutoff_rad_s: float) -> None:
         self.alpha = cutoff_rad_s * self.dt / (1.0 + cutoff_rad_s * self.dt)
 
     def step(self, qdd_cmd: np.ndarray, qd: np.ndarray, Jn: np.ndarray) -> np.ndarray:
         dob_step(qdd_cmd, qd, self.qd_prev, Jn, self.limits, self.alpha, self.dt,
-                 self.tau_hat, self.tau)
+                 self.tau_hat, self.tau, self.work)
         return self.tau

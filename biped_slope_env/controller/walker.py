@@ -130,6 +130,7 @@ class Walker:
         self._incl_buf = np.zeros(self._incl_n)
         self.set_gains(params.gains)
         self.h0 = 0.0
+        self._t_prev = 0.0
         self.reset(np.zeros(6), np.zeros(6))
 
     # --- configuration ---------------------------------------------------------------------
@@ -171,6 +172,26 @@ class Walker:
     @property
     def swing(self) -> int:
         return 1 - self.support
+
+    @property
+    def swing_clock(self) -> float:
+        """Time into the current swing, pauses excluded, as a fraction of T (0 outside swing)."""
+        if self.phase in (Phase.SWING, Phase.ARC):
+            return (self._t_prev - self.t_step - self.paused_s) / self.params.gait.T_s
+        return 0.0
+
+    def tracking_errors(self) -> tuple[float, float, float, float, float, float]:
+        """The controller's own errors: tip x, tip y [m], COG x, COG y [m], θ3, θ6 [rad].
+
+        Tip and foot-angle errors are zero outside single support (no tip reference then).
+        """
+        k = self.kin
+        moving = self.phase in (Phase.SWING, Phase.ARC)
+        ex = self._ref.x[0] - k.pts[7, 0] if moving else 0.0
+        ey = self._ref.x[1] - k.pts[7, 1] if moving else 0.0
+        e6 = self.th6_d - k.th[6] if moving else 0.0
+        return (float(ex), float(ey), float(self.sx_d - k.cog[0]), float(self.sy_d - k.cog[1]),
+                float(0.5 * math.pi - k.th[3]), float(e6))
 
     # --- the tick ---------------------------------------------------------------------------
     def step(self, t: float, q: np.ndarray, qd: np.ndarray, touch: np.ndarray) -> np.ndarray:

@@ -1,0 +1,438 @@
+"""``BipedSlope-v0``: the paper's walking controller with its gains as actions.
+
+The env only composes: terrain and robot model -> plant (MuJoCo) -> sensors -> controller ->
+torques -> plant (``run.Simulation``), and adds actions, observations and rewards.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from .controller.walker import Phase, Walker
+from .params import DEFAULT_PARAMS, Params
+from .run import Simulation
+from .terrain import Terrain, sample_terrain
+from .terrain import slope_set as _slope_set
+
+__all__ = ["BipedSlopeEnv", "GAIN_NAMES", "OBSERVATION_STRUCTURE", "REWARD_TERMS", "CONDITIONS"]
+
+GAIN_NAMES = ("k1", "k2", "k3", "k4", "k5", "omega_ref_rad_s")
+
+# name -> (first index, length): the observation layout
+OBSERVATION_STRUCTURE = {
+    "joint_angles_rad": (0, 6),  # encoders, physical order L hip, knee, ankle, R hip, knee, ankle
+    "joint_velocities_rad_s": (6, 6),
+    "touch": (12, 4),  # 1.0 when on: L toe, L heel, R toe, R heel
+    "support_leg": (16, 1),  # 0 left, 1 right
+    "phase": (17, 4),  # one-hot: settle, swing, arc (toe/heel contact), double support
+    "swing_clock": (21, 1),  # time into the swing / T
+    "slope_estimate_rad": (22, 1),  # the controller's estimate of the support plane
+    "tip_error_m": (23, 2),  # swing-tip reference - response (x, y), controller's frame
+    "cog_error_m": (25, 2),  # COG target - response (x, y)
+    "torso_error_rad": (27, 1),  # θ3^d - θ3
+    "foot_error_rad": (28, 1),  # θ6^d - θ6
+    "gains_log_ratio": (29, 6),  # log_r(gain / hand-tuned) of the gains in force (= last action)
+}
+OBS_SIZE = sum(n for _, n in OBSERVATION_STRUCTURE.values())
+
+REWARD_TERMS = ("progress", "alive", "torso", "cog", "energy", "action_rate", "fall")
+DEFAULT_REWARD_WEIGHTS = {
+    "progress": 100.0,  # per metre the hip advances along x
+    "alive": 0.05,  # per decision period not fallen
+    "torso": 2.0,  # × (true torso pitch [rad])², per decision
+    "cog": 0.05,  # × ((COG error) / 1 cm)², per decision (the controller's own error)
+    "energy": 0.01,  # per joule of positive and negative mechanical work Σ|τ q̇| dt
+    "action_rate": 0.05,  # × |a - a_prev|²
+    "fall": 20.0,  # once, on a fall
+}
+
+# task conditions: name -> (allowed low, allowed high, the paper's default)
+CONDITIONS = {
+    "step_period_s": (0.8, 5.0, 3.0),
+    "payload_kg": (0.0, 10.0, 0.0),
+    "friction": (0.2, 2.0, 1.0),
+    "model_mass_scale": (0.5, 1.5, 1.0),
+    "encoder_noise_rad": (0.0, 0.01, 0.0),
+    "touch_noise_n": (0.0, 20.0, 0.0),
+    "dob_inertia_scale": (0.25, 2.0, 1.0),
+}
+
+
+def _condition(name: str, value) -> tuple[float, float]:
+    lo, hi, _ = CONDITIONS[name]
+    if isinstance(value, (int, float)):
+        pair = (float(value), float(value))
+    else:
+        try:
+            pair = tuple(float(v) for v in value)
+        except (TypeError, ValueError):
+            pair = ()
+        if len(pair) != 2 or pair[0] > pair[1]:
+            raise ValueError(f"{name} = {value!r}: give a number or a (low, high) range")
+    if not all(math.isfinite(v) and lo <= v <= hi for v in pair):
+        raise ValueError(f"{name} = {value!r}: must lie within [{lo}, {hi}]")
+    return pair
+
+
+class BipedSlopeEnv(gym.Env):
+    r"""Learned gain tuning of a classical biped walking controller over unknown slopes.
+
+    A 6-DOF planar biped (Table 1 of the paper, floating base, torque-limited motors, contact
+    and friction only) walks with the paper's controller: a swing-tip trajectory and PD (Eq.
+    2-4), the pseudo-inverse plus a null-space vector from five performance functions (Eq.
+    5-12), an arched reference on early toe or heel contact (Eq. 13-18), the slope estimate at
+    landing (Eq. 19) rotating the next step (Eq. 20), and a disturbance observer per joint. The
+    policy retunes the controller's gains online; the zero action is exactly the hand-tuned
+    controller. The ground is drawn anew every episode and is unknown to both.
+
+    ## Action space
+    ``Box(-1, 1, (6,), float32)``: residuals on the gains, applied multiplicatively,
+    ``gain_i = hand_tuned_i × gain_ratio ** a_i`` (``gain_ratio`` = 4: a = ±1 is ×4 or ÷4),
+    held for one decision period (default 0.1 s = 200 control ticks of 0.5 ms).
+
+    | index | gain | what it weighs (hand-tuned value) |
+    |---|---|---|
+    | 0 | k1 | damping, Eq. 6 (20) |
+    | 1 | k2 | COG height, Eq. 7 (2e5) |
+    | 2 | k3 | COG x at the feet's midpoint, Eq. 8 (1e4) |
+    | 3 | k4 | torso upright, Eq. 9 (400) |
+    | 4 | k5 | swing-foot link upright, Eq. 11 (1600) |
+    | 5 | ω_ref | arched reference's angular velocity, Eq. 13-18 (0.4 rad/s) |
+
+    Finite values outside [-1, 1] are clipped (counted in ``info["actions_clipped"]``); NaN or
+    infinite entries raise ``ValueError`` naming the entry; a wrong shape raises ``ValueError``.
+
+    ## Observation space
+    ``Box(-inf, inf, (35,), float32)``: only what the robot knows (encoders, touch sensors, its
+    gait state, its own estimate and tracking errors, the gains in force); never the true slope
+    or the simulator's world state. Layout in ``OBSERVATION_STRUCTURE``:
+
+    | indices | what | unit |
+    |---|---|---|
+    | 0-5 | joint angles (L hip, knee, ankle, R hip, knee, ankle) | rad |
+    | 6-11 | joint velocities | rad/s |
+    | 12-15 | touch sensors on (L toe, L heel, R toe, R heel) | 0/1 |
+    | 16 | support leg (0 left, 1 right) | |
+    | 17-20 | phase one-hot (settle, swing, arc, double support) | |
+    | 21 | swing clock, time into the swing / T | |
+    | 22 | slope estimate of the support plane | rad |
+    | 23-24 | swing-tip error, reference - response (x, y) | m |
+    | 25-26 | COG error, target - response (x, y) | m |
+    | 27 | torso angle error θ3^d - θ3 | rad |
+    | 28 | swing-foot angle error θ6^d - θ6 | rad |
+    | 29-34 | gains in force, log_r(gain / hand-tuned) | |
+
+    ## Rewards
+    The sum of the terms below (weights in ``reward_weights``), each returned in ``info`` as
+    ``reward_<term>``:
+
+    | term | per decision period |
+    |---|---|
+    | progress | +w × hip advance along x [m] |
+    | alive | +w while not fallen |
+    | torso | -w × (true torso pitch [rad])² |
+    | cog | -w × (the controller's COG error / 1 cm)² |
+    | energy | -w × Σ_j |τ_j q̇_j| dt over the period [J] |
+    | action_rate | -w × |a - a_prev|² |
+    | fall | -w once, when the episode ends in a fall |
+
+    ``reset(options={"terrain": [(x_start_m, angle_deg), ...]})`` fixes one episode's ground.
+
+    ## Episode end
+    *Terminated* on a fall: the hip closer than 0.22 m to the ground beneath it, the torso
+    tilted beyond 45°, a body other than a sole touching the ground, or the simulation going
+    unstable (non-finite state or MuJoCo's bad-acceleration warning; ``info["sim_unstable"]``).
+    *Truncated* at the end of the course (``course_steps`` steps landed, default 10) or after
+    ``time_limit_s`` (default: enough for the course at the episode's step period).
+
+    ## Arguments
+    ``gymnasium.make("BipedSlope-v0", **kwargs)``:
+
+    | argument | default | meaning |
+    |---|---|---|
+    | slope_set | "train" | a named terrain set, or "train" (the random distribution) |
+    | decision_period_s | 0.1 | how long each action's gains are held |
+    | gain_ratio | 4.0 | r in gain = hand-tuned × r^a |
+    | course_steps | 10 | steps that complete the course |
+    | time_limit_s | None | truncation time (None: derived from the step period) |
+    | step_period_s | 3.0 | T; a number or a (low, high) range sampled per episode |
+    | payload_kg | 0.0 | torso payload (plant only); number or range |
+    | friction | 1.0 | ground friction; number or range |
+    | model_mass_scale | 1.0 | controller's link masses / plant's; number or range |
+    | encoder_noise_rad | 0.0 | encoder noise std; number or range |
+    | touch_noise_n | 0.0 | touch-force noise std [N]; number or range |
+    | dob_inertia_scale | 1.0 | DOB nominal inertia mismatch; number or range |
+    | reward_weights | None | overrides of ``DEFAULT_REWARD_WEIGHTS`` |
+    | render_mode | None | "rgb_array" or "human" |
+    | width, height | 640, 360 | rendered frame size |
+
+    ## Version history
+    - v0: first release.
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
+
+    def __init__(self, slope_set: str = "train", decision_period_s: float = 0.1,
+                 gain_ratio: float = 4.0, course_steps: int = 10,
+                 time_limit_s: float | None = None, step_period_s=3.0, payload_kg=0.0,
+                 friction=1.0, model_mass_scale=1.0, encoder_noise_rad=0.0, touch_noise_n=0.0,
+                 dob_inertia_scale=1.0, reward_weights: dict | None = None,
+                 render_mode: str | None = None, width: int = 640, height: int = 360,
+                 params: Params = DEFAULT_PARAMS) -> None:
+        super().__init__()
+        if not isinstance(params, Params):
+            raise ValueError("params must be a biped_slope_env.params.Params")
+        self.params = params
+        dt = params.sim.dt_s
+        if not (isinstance(decision_period_s, (int, float)) and dt <= decision_period_s <= 5.0):
+            raise ValueError(f"decision_period_s = {decision_period_s!r}: must be in [{dt}, 5] s")
+        self.n_ticks = max(1, int(round(decision_period_s / dt)))
+        self.decision_period_s = self.n_ticks * dt
+        if not (isinstance(gain_ratio, (int, float)) and 1.0 < gain_ratio <= 100.0):
+            raise ValueError(f"gain_ratio = {gain_ratio!r}: must be in (1, 100]")
+        self.gain_ratio = float(gain_ratio)
+        if not (isinstance(course_steps, int) and 1 <= course_steps <= 100):
+            raise ValueError(f"course_steps = {course_steps!r}: must be an integer in [1, 100]")
+        self.course_steps = course_steps
+        if time_limit_s is not None and not (isinstance(time_limit_s, (int, float))
+                                             and time_limit_s > 0):
+            raise ValueError(f"time_limit_s = {time_limit_s!r}: must be > 0 s or None")
+        self.time_limit_s = time_limit_s
+        self.slope_set_name = slope_set
+        self._terrains = None if slope_set == "train" else _slope_set(slope_set)
+        self.conditions = {
+            "step_period_s": _condition("step_period_s", step_period_s),
+            "payload_kg": _condition("payload_kg", payload_kg),
+            "friction": _condition("friction", friction),
+            "model_mass_scale": _condition("model_mass_scale", model_mass_scale),
+            "encoder_noise_rad": _condition("encoder_noise_rad", encoder_noise_rad),
+            "touch_noise_n": _condition("touch_noise_n", touch_noise_n),
+            "dob_inertia_scale": _condition("dob_inertia_scale", dob_inertia_scale),
+        }
+        self.reward_weights = dict(DEFAULT_REWARD_WEIGHTS)
+        for k, v in (reward_weights or {}).items():
+            if k not in DEFAULT_REWARD_WEIGHTS:
+                raise ValueError(f"reward_weights: unknown term {k!r}; terms are {REWARD_TERMS}")
+            if not (isinstance(v, (int, float)) and math.isfinite(v)):
+                raise ValueError(f"reward_weights[{k!r}] = {v!r}: must be a finite number")
+            self.reward_weights[k] = float(v)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode = {render_mode!r}: one of "
+                             f"{self.metadata['render_modes']} or None")
+        self.render_mode = render_mode
+        self.width, self.height = int(width), int(height)
+
+        self.action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
+        self.observation_space = spaces.Box(-np.inf, np.inf, (OBS_SIZE,), np.float32)
+        g = params.gains
+        self._hand = np.array([g.k1, g.k2, g.k3, g.k4, g.k5, g.omega_ref_rad_s])
+        self.sim = Simulation(params)
+        self._renderer = None
+        self._viewer = None
+        self._episode: dict[str, Any] = {}
+        self._action = np.zeros(6)
+        self._obs = np.zeros(OBS_SIZE, dtype=np.float32)
+
+    # --- episode set-up -------------------------------------------------------------------
+    def _draw(self, name: str) -> float:
+        lo, hi = self.conditions[name]
+        return lo if lo == hi else float(self.np_random.uniform(lo, hi))
+
+    def _pick_terrain(self, options: dict | None) -> Terrain:
+        if options and options.get("terrain") is not None:
+            t = options["terrain"]
+            return t if isinstance(t, Terrain) else Terrain(t)
+        if self._terrains is None:
+            return sample_terrain(self.np_random)
+        return self._terrains[int(self.np_random.integers(len(self._terrains)))]
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        if options is not None and not isinstance(options, dict):
+            raise ValueError("options must be a dict, e.g. {'terrain': [(0.22, 7.18)]}")
+        terrain = self._pick_terrain(options)
+        cond = {name: self._draw(name) for name in self.conditions}
+        params = replace(self.params, gait=replace(self.params.gait, T_s=cond["step_period_s"]))
+        sim = self.sim
+        sim.params = params
+        sim.walker = Walker(params, model_mass_scale=cond["model_mass_scale"],
+                            dob_inertia_scale=cond["dob_inertia_scale"])
+        sim.plant.set_payload(cond["payload_kg"])
+        sim.plant.set_friction(cond["friction"])
+        sim.set_sensor_noise(np.random.default_rng(self.np_random.integers(2**63)),
+                             cond["encoder_noise_rad"], cond["touch_noise_n"])
+        sim.reset(terrain)
+        g = params.gait
+        limit = self.time_limit_s or g.settle_s + self.course_steps * (g.T_s + g.double_support_s
+                                                                       + max(1.0, 0.5 * g.T_s))
+        self._action[:] = 0.0
+        self._episode = dict(terrain=terrain, conditions=cond, time_limit_s=limit,
+                             hip_x0=float(sim.plant.data.qpos[0]), energy_j=0.0, clipped=0,
+                             steps=0)
+        self._apply_gains(self._action)
+        return self._observation(), self._info({t: 0.0 for t in REWARD_TERMS})
+
+    # --- the step ---------------------------------------------------------------------------
+    def _check_action(self, action) -> np.ndarray:
+        a = np.asarray(action)
+        if a.shape != (6,):
+            raise ValueError(f"action must have shape (6,), got {a.shape}")
+        if not np.issubdtype(a.dtype, np.number) or np.issubdtype(a.dtype, np.complexfloating):
+            raise ValueError(f"action must be real numbers, got dtype {a.dtype}")
+        a = a.astype(np.float64)
+        bad = ~np.isfinite(a)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise ValueError(f"action[{i}] ({GAIN_NAMES[i]}) is {a[i]}: actions must be finite")
+        out = np.clip(a, -1.0, 1.0)
+        self._episode["clipped"] += int(np.count_nonzero(out != a))
+        return out
+
+    def _apply_gains(self, a: np.ndarray) -> None:
+        k = self._hand * self.gain_ratio ** a
+        w = self.sim.walker
+        w.set_gains(replace(w.params.gains, k1=k[0], k2=k[1], k3=k[2], k4=k[3], k5=k[4],
+                            omega_ref_rad_s=k[5]))
+        self._gains = k
+
+    def step(self, action):
+        if not self._episode:
+            raise RuntimeError("call reset() before step()")
+        a = self._check_action(action)
+        a_prev = self._action.copy()
+        self._action[:] = a
+        self._apply_gains(a)
+        sim, ep = self.sim, self._episode
+        plant = sim.plant
+        hip_x = float(plant.data.qpos[0])
+        work0 = float(sim.walker.dob.work[0])
+        fallen = sim.run(self.n_ticks)
+        energy = float(sim.walker.dob.work[0]) - work0
+        ep["energy_j"] += energy
+        unstable = fallen and sim.fall_reason == "simulation unstable"
+        if unstable:  # keep everything finite: the state is garbage, do not read it further
+            plant.reset()
+        w = self.reward_weights
+        ex, ey = self._cog_err()
+        pitch = float(plant.data.qpos[2])
+        terms = {
+            "progress": w["progress"] * (float(plant.data.qpos[0]) - hip_x) * (not unstable),
+            "alive": w["alive"] * (not fallen),
+            "torso": -w["torso"] * pitch * pitch,
+            "cog": -w["cog"] * ((ex / 0.01) ** 2 + (ey / 0.01) ** 2),
+            "energy": -w["energy"] * energy,
+            "action_rate": -w["action_rate"] * float(np.sum((a - a_prev) ** 2)),
+            "fall": -w["fall"] * fallen,
+        }
+        reward = float(sum(terms.values()))
+        steps = len(sim.walker.records)
+        truncated = not fallen and (steps >= self.course_steps
+                                    or plant.data.time >= ep["time_limit_s"])
+        obs = self._observation()
+        info = self._info(terms)
+        info["sim_unstable"] = unstable
+        if self.render_mode == "human":
+            self.render()
+        return obs, reward, fallen, truncated, info
+
+    # --- observation and info ------------------------------------------------------------------
+    def _cog_err(self) -> tuple[float, float]:
+        e = self.sim.walker.tracking_errors()
+        return e[2], e[3]
+
+    def _observation(self) -> np.ndarray:
+        sim = self.sim
+        w, p = sim.walker, sim.plant
+        o = self._obs
+        q, qd, touch = (p.q, p.qd, p.touch) if sim._rng is None else (
+            sim._q_noisy, sim._qd_noisy, sim._touch_noisy)
+        o[0:6] = q
+        o[6:12] = qd
+        o[12:16] = touch > w.touch_threshold
+        o[16] = w.support
+        o[17:21] = 0.0
+        o[17 + int(w.phase)] = 1.0
+        o[21] = w.swing_clock
+        o[22] = w.alpha
+        o[23:29] = w.tracking_errors()
+        o[29:35] = self._action
+        if not np.all(np.isfinite(o)):
+            np.nan_to_num(o, copy=False, nan=0.0, posinf=0.0, neginf=0.0)
+        return o.copy()
+
+    def _info(self, terms: dict) -> dict:
+        sim, ep = self.sim, self._episode
+        p, w = sim.plant, sim.walker
+        sup_x = p.sole_point("LR"[w.support])[0]
+        info = {
+            "slope_estimate_deg": w.slope_estimate_deg,
+            "true_slope_deg": p.terrain.angle_deg(sup_x),
+            "fallen": sim.fallen,
+            "fall_reason": sim.fall_reason,
+            "distance_m": float(p.data.qpos[0]) - ep["hip_x0"],
+            "steps_completed": len(w.records),
+            "time_s": p.time,
+            "gains": dict(zip(GAIN_NAMES, map(float, self._gains), strict=True)),
+            "energy_j": ep["energy_j"],
+            "actions_clipped": ep["clipped"],
+            "terrain": list(ep["terrain"].segments),
+            "conditions": dict(ep["conditions"]),
+            "phase": Phase(w.phase).name.lower(),
+            "sim_unstable": False,
+        }
+        for name, v in terms.items():
+            info[f"reward_{name}"] = float(v)
+        return info
+
+    # --- rendering ------------------------------------------------------------------------------
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode to make()")
+            return None
+        import mujoco
+
+        p = self.sim.plant
+        if self.render_mode == "human":
+            if self._viewer is None:
+                import os
+
+                import mujoco.viewer
+
+                if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+                    raise RuntimeError("render_mode='human' needs a display; headless, use "
+                                       "render_mode='rgb_array' with MUJOCO_GL=egl")
+
+                self._viewer = mujoco.viewer.launch_passive(p.model, p.data)
+            self._follow(self._viewer.cam)
+            self._viewer.sync()
+            return None
+        if self._renderer is None:
+            self._renderer = mujoco.Renderer(p.model, self.height, self.width)
+            self._cam = mujoco.MjvCamera()
+            self._cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+        self._follow(self._cam)
+        self._renderer.update_scene(p.data, self._cam)
+        return self._renderer.render()
+
+    def _follow(self, cam) -> None:
+        """A side camera that follows the hip, the slope ahead in view."""
+        qp = self.sim.plant.data.qpos
+        cam.lookat[:] = (qp[0] + 0.25, 0.0, self.sim.plant.terrain.height(qp[0] + 0.25) + 0.2)
+        cam.distance = 1.6
+        cam.azimuth = 90.0
+        cam.elevation = -8.0
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+        if self._viewer is not None:
+            self._viewer.close()
+            self._viewer = None
+

@@ -1,0 +1,163 @@
+"""BipedSlope-v0: Gymnasium and SB3 conventions, the zero action, determinism, no leaks."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import biped_slope_env  # noqa: F401  (registers BipedSlope-v0)
+from biped_slope_env.env import OBS_SIZE, OBSERVATION_STRUCTURE, REWARD_TERMS
+from biped_slope_env.params import DEFAULT_PARAMS
+from biped_slope_env.run import Simulation
+from biped_slope_env.terrain import Terrain
+
+
+def _rollout(env, n, seed=0, options=None, actions=None):
+    obs, info = env.reset(seed=seed, options=options)
+    out = [obs]
+    for i in range(n):
+        a = np.zeros(6, np.float32) if actions is None else actions[i]
+        obs, r, term, trunc, info = env.step(a)
+        out.append(obs)
+        if term or trunc:
+            break
+    return np.array(out)
+
+
+def test_registration_both_ways():
+    assert gym.make("BipedSlope-v0").spec.max_episode_steps == biped_slope_env.MAX_EPISODE_STEPS
+    env = gym.make("biped_slope_env:BipedSlope-v0")
+    assert env.observation_space.shape == (OBS_SIZE,)
+    assert env.action_space.shape == (6,) and env.action_space.dtype == np.float32
+    assert sum(n for _, n in OBSERVATION_STRUCTURE.values()) == OBS_SIZE
+
+
+def test_gymnasium_and_sb3_checkers_pass():
+    from stable_baselines3.common.env_checker import check_env as sb3_check
+
+    with pytest.warns(UserWarning, match="infinity") as record:
+        check_env(gym.make("BipedSlope-v0").unwrapped, skip_render_check=True)
+    assert all("infinity" in str(w.message) for w in record)
+    sb3_check(gym.make("BipedSlope-v0").unwrapped, warn=True)
+
+
+def test_zero_action_is_exactly_the_standalone_controller():
+    terrain = [(0.22, 7.18)]
+    env = gym.make("BipedSlope-v0").unwrapped
+    env.reset(seed=3, options={"terrain": terrain})
+    sim = Simulation(DEFAULT_PARAMS, Terrain(terrain))
+    for _ in range(60):  # 6 s: settle, lift-off and most of a swing
+        env.step(np.zeros(6, np.float32))
+        sim.run(env.n_ticks)
+        np.testing.assert_array_equal(env.sim.plant.data.qpos, sim.plant.data.qpos)
+        np.testing.assert_array_equal(env.sim.plant.data.qvel, sim.plant.data.qvel)
+
+
+def test_same_seed_same_episode_bit_for_bit():
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(-1, 1, (40, 6)).astype(np.float32)
+    a = _rollout(gym.make("BipedSlope-v0"), 40, seed=7, actions=actions)
+    b = _rollout(gym.make("BipedSlope-v0"), 40, seed=7, actions=actions)
+    np.testing.assert_array_equal(a, b)
+    c = _rollout(gym.make("BipedSlope-v0", payload_kg=(0, 5)), 5, seed=8)
+    d = _rollout(gym.make("BipedSlope-v0", payload_kg=(0, 5)), 5, seed=9)
+    assert not np.array_equal(c, d)
+
+
+def test_vector_envs_sync_async_and_subproc():
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    ref = [_rollout(gym.make("BipedSlope-v0"), 15, seed=s) for s in (11, 12)]
+    for mode in ("sync", "async"):
+        # the module-qualified id imports the package in each worker process
+        venv = gym.make_vec("biped_slope_env:BipedSlope-v0", num_envs=2, vectorization_mode=mode)
+        obs, _ = venv.reset(seed=[11, 12])
+        traj = [obs]
+        for _ in range(15):
+            obs, *_ = venv.step(np.zeros((2, 6), np.float32))
+            traj.append(obs)
+        venv.close()
+        traj = np.array(traj)
+        for i in range(2):
+            np.testing.assert_array_equal(traj[:, i], ref[i])
+    venv = make_vec_env("biped_slope_env:BipedSlope-v0", n_envs=2, seed=11,
+                        vec_env_cls=SubprocVecEnv)
+    obs = venv.reset()
+    np.testing.assert_array_equal(obs[0], ref[0][0])
+    np.testing.assert_array_equal(obs[1], ref[1][0])
+    for k in range(15):
+        obs, *_ = venv.step(np.zeros((2, 6), np.float32))
+        np.testing.assert_array_equal(obs[0], ref[0][k + 1])
+    venv.close()
+
+
+def test_slope_is_unknown_until_the_robot_touches_it():
+    """Two grounds that differ only beyond x = 0.55 give identical observations until a foot
+    reaches that far; afterwards they differ (the robot does feel the slope)."""
+    x0 = 0.55
+    env = gym.make("BipedSlope-v0").unwrapped
+    trajs, reach = [], []
+    for angle in (9.0, -8.0):
+        obs, _ = env.reset(seed=0, options={"terrain": [(x0, angle)]})
+        t, first = [obs], None
+        for k in range(200):
+            obs, *_ = env.step(np.zeros(6, np.float32))
+            t.append(obs)
+            p = env.sim.plant
+            toe = max(p.sole_point(s)[0] for s in "LR") + DEFAULT_PARAMS.robot.L7_toe_m
+            if first is None and toe >= x0 - 0.005:
+                first = k + 1
+        trajs.append(np.array(t))
+        reach.append(first)
+    n = min(reach)
+    assert n > 50  # it takes a few steps to get there
+    np.testing.assert_array_equal(trajs[0][:n], trajs[1][:n])
+    assert not np.array_equal(trajs[0], trajs[1])
+
+
+def test_reward_terms_sum_to_the_reward_and_info_is_complete():
+    env = gym.make("BipedSlope-v0")
+    env.reset(seed=1)
+    rng = np.random.default_rng(1)
+    for _ in range(30):
+        obs, r, term, trunc, info = env.step(rng.uniform(-1, 1, 6).astype(np.float32))
+        assert r == pytest.approx(sum(info[f"reward_{t}"] for t in REWARD_TERMS), abs=1e-12)
+        for key in ("slope_estimate_deg", "true_slope_deg", "fallen", "distance_m",
+                    "steps_completed", "gains"):
+            assert key in info
+        assert np.all(np.isfinite(obs))
+
+
+def test_gains_follow_the_action_multiplicatively():
+    env = gym.make("BipedSlope-v0").unwrapped
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(np.array([1, -1, 0, 0.5, 0, -0.5], np.float32))
+    g = DEFAULT_PARAMS.gains
+    assert info["gains"]["k1"] == pytest.approx(4 * g.k1)
+    assert info["gains"]["k2"] == pytest.approx(g.k2 / 4)
+    assert info["gains"]["k4"] == pytest.approx(2 * g.k4)
+    assert info["gains"]["omega_ref_rad_s"] == pytest.approx(g.omega_ref_rad_s / 2)
+    assert env.sim.walker.gains.k1 == pytest.approx(4 * g.k1)
+
+
+def test_rendered_frame_shows_robot_and_ground():
+    import mujoco
+
+    env = gym.make("BipedSlope-v0", render_mode="rgb_array", width=320, height=240).unwrapped
+    env.reset(seed=0, options={"terrain": [(0.22, 7.18)]})
+    for _ in range(5):
+        env.step(np.zeros(6, np.float32))
+    frame = env.render()
+    assert frame.shape == (240, 320, 3) and frame.std() > 5
+    # which geoms are in view: robot bodies and the ground
+    seg = mujoco.Renderer(env.sim.plant.model, 240, 320)
+    seg.enable_segmentation_rendering()
+    seg.update_scene(env.sim.plant.data, env._cam)
+    ids = set(np.unique(seg.render()[..., 0]))
+    m = env.sim.plant.model
+    robot = {g for g in range(m.ngeom) if m.body_rootid[m.geom_bodyid[g]] == m.body("torso").id}
+    assert ids & robot, "robot not in frame"
+    assert m.geom("ground_0").id in ids or m.geom("ground_1").id in ids
+    seg.close()
+    env.close()
