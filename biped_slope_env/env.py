@@ -46,7 +46,8 @@ DEFAULT_REWARD_WEIGHTS = {
     "progress": 100.0,  # per metre the hip advances along x
     "alive": 0.05,  # per decision period not fallen
     "torso": 2.0,  # × (true torso pitch [rad])², per decision
-    "cog": 0.05,  # × ((COG error) / 1 cm)², per decision (the controller's own error)
+    "cog": 0.02,  # × |COG error| / 1 cm, per decision (the controller's own error; linear so
+    #              that a large error on a steep slope does not swamp every other term)
     "energy": 0.01,  # per joule of positive and negative mechanical work Σ|τ q̇| dt
     "action_rate": 0.05,  # × |a - a_prev|²
     "fall": 20.0,  # once, on a fall
@@ -137,7 +138,7 @@ class BipedSlopeEnv(gym.Env):
     | progress | +w × hip advance along x [m] |
     | alive | +w while not fallen |
     | torso | -w × (true torso pitch [rad])² |
-    | cog | -w × (the controller's COG error / 1 cm)² |
+    | cog | -w × |the controller's COG error| / 1 cm |
     | energy | -w × Σ_j |τ_j q̇_j| dt over the period [J] |
     | action_rate | -w × |a - a_prev|² |
     | fall | -w once, when the episode ends in a fall |
@@ -325,7 +326,7 @@ class BipedSlopeEnv(gym.Env):
             "progress": w["progress"] * (float(plant.data.qpos[0]) - hip_x) * (not unstable),
             "alive": w["alive"] * (not fallen),
             "torso": -w["torso"] * pitch * pitch,
-            "cog": -w["cog"] * ((ex / 0.01) ** 2 + (ey / 0.01) ** 2),
+            "cog": -w["cog"] * math.hypot(ex, ey) / 0.01,
             "energy": -w["energy"] * energy,
             "action_rate": -w["action_rate"] * float(np.sum((a - a_prev) ** 2)),
             "fall": -w["fall"] * fallen,

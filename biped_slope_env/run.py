@@ -17,7 +17,7 @@ from .plant import Plant
 from .terrain import Terrain
 
 __all__ = ["Simulation", "EpisodeLog", "StepTruth", "run_episode", "FALL_HIP_HEIGHT_M",
-           "FALL_TILT_RAD", "STICK_POINTS"]
+           "FALL_TILT_RAD", "STICK_POINTS", "step_truth", "stick_points"]
 
 # world points drawn as the stick figure: (body or site name, kind)
 STICK_POINTS = (("L_toe_pt", "site"), ("L_heel_pt", "site"), ("L_sole_pt", "site"),
@@ -181,7 +181,7 @@ def run_episode(params: Params = DEFAULT_PARAMS, terrain: Terrain | None = None,
             _record(log, sim, tau)
         if len(w.records) > n_rec:  # a landing: the roles have just swapped
             n_rec = len(w.records)
-            log.truth.append(_step_truth(sim, w.records[-1], support_start))
+            log.truth.append(step_truth(sim, w.records[-1], support_start))
             support_start = p.sole_point("LR"[w.support])
         if n_rec >= steps:
             break
@@ -199,7 +199,7 @@ def _foot_span(sim: Simulation, side: str) -> tuple[float, float, float]:
     return x0 - r.L8_heel_m * ux, x0 + 0.5 * (r.L7_toe_m - r.L8_heel_m) * ux, x0 + r.L7_toe_m * ux
 
 
-def _step_truth(sim: Simulation, rec, support_start) -> StepTruth:
+def step_truth(sim: Simulation, rec, support_start) -> StepTruth:
     p = sim.plant
     ter = p.terrain
     landed, support = "LR"[rec.support], "LR"[1 - rec.support]
@@ -231,9 +231,14 @@ def _record(log: EpisodeLog, sim: Simulation, tau: np.ndarray) -> None:
     log.estimate_deg.append(w.slope_estimate_deg)
     side = "LR"[w.support]
     log.true_support_deg.append(p.terrain.angle_deg(p.sole_point(side)[0]))
-    m, d = p.model, p.data
+    log.sticks.append(stick_points(p))
+
+
+def stick_points(plant) -> np.ndarray:
+    """World (x, z) of ``STICK_POINTS`` (ground truth, for drawing)."""
+    m, d = plant.model, plant.data
     pts = []
     for name, kind in STICK_POINTS:
         v = d.site_xpos[m.site(name).id] if kind == "site" else d.xpos[m.body(name).id]
         pts.append((v[0], v[2]))
-    log.sticks.append(np.array(pts))
+    return np.array(pts)

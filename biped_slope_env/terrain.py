@@ -27,6 +27,7 @@ __all__ = [
     "MAX_ANGLE_DEG",
     "COURSE_END_M",
     "SLOPE_SETS",
+    "RANDOM_SETS",
     "slope_set",
     "sample_terrain",
     "parse_terrain",
@@ -197,12 +198,18 @@ SLOPE_SETS: dict[str, list[Terrain]] = {
 }
 
 
-def slope_set(name: str, n_random: int = 8, seed: int = 12345) -> list[Terrain]:
-    """A named set of terrains; ``train`` draws ``n_random`` from the default distribution."""
-    if name == "train":
-        rng = np.random.default_rng(seed)
+# seeded draws from the training distribution, held out from training (which draws from the
+# env's own generator): "val" for model selection during training, "test" for the benchmark
+RANDOM_SETS = {"train": 12345, "val": 777, "test": 2024}
+
+
+def slope_set(name: str, n_random: int = 8, seed: int | None = None) -> list[Terrain]:
+    """A named set of terrains; ``train``, ``val`` and ``test`` draw ``n_random`` terrains from
+    the default distribution with their own fixed seeds."""
+    if name in RANDOM_SETS:
+        rng = np.random.default_rng(RANDOM_SETS[name] if seed is None else seed)
         return [sample_terrain(rng) for _ in range(n_random)]
     if name not in SLOPE_SETS:
-        allowed = ", ".join(sorted([*SLOPE_SETS, "train"]))
+        allowed = ", ".join(sorted([*SLOPE_SETS, *RANDOM_SETS]))
         raise ValueError(f"unknown slope set {name!r}: choose one of {allowed}")
     return list(SLOPE_SETS[name])
