@@ -1,0 +1,101 @@
+"""train.py, evaluate.py and the zoo config: short runs that prove the paths work end to end."""
+
+import json
+import pathlib
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+import evaluate
+import train
+from agents.constant import ConstantPolicy
+from agents.ppo import load_config
+from biped_slope_env.params import DEFAULT_PARAMS
+from biped_slope_env.run import run_episode
+from biped_slope_env.terrain import Terrain
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def tiny_config(tmp_path_factory):
+    """The shipped config with a tiny rollout, so a few hundred steps train in seconds."""
+    raw = yaml.safe_load((ROOT / "agents" / "ppo.yml").read_text())
+    hp = raw["BipedSlope-v0"]
+    hp.update(n_envs=1, n_steps=64, batch_size=32, n_epochs=2)
+    hp["env_kwargs"] = {"slope_set": "train"}
+    path = tmp_path_factory.mktemp("cfg") / "tiny.yml"
+    path.write_text(yaml.safe_dump(raw))
+    return path
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tiny_config, tmp_path_factory):
+    out = tmp_path_factory.mktemp("runs") / "tiny"
+    rc = train.main(["--timesteps", "192", "--n-envs", "1", "--seed", "0", "--out", str(out),
+                     "--config", str(tiny_config), "--eval-freq", "128", "--eval-episodes", "1",
+                     "--checkpoint-freq", "64", "--no-progress"])
+    assert rc == 0
+    return out
+
+
+def test_shipped_config_parses():
+    cfg = load_config(ROOT / "agents" / "ppo.yml")
+    assert cfg["hyperparams"]["policy_kwargs"]["log_std_init"] < -1  # starts near the baseline
+    assert cfg["normalize"]["norm_obs"] is True
+
+
+def test_a_few_hundred_ppo_steps_save_a_model_that_evaluate_loads(tiny_run, tmp_path):
+    for name in ("model.zip", "vecnormalize.pkl", "best_model.zip", "best_vecnormalize.pkl",
+                 "config.yml", "summary.json"):
+        assert (tiny_run / name).exists(), name
+    assert json.loads((tiny_run / "summary.json").read_text())["timesteps"] >= 192
+    assert list((tiny_run / "checkpoints").glob("ppo_*_steps.zip"))
+    out = tmp_path / "res"
+    rc = evaluate.main(["--policy", str(tiny_run), "--policy", "baseline", "--slope-set",
+                        "paper", "--out", str(out), "--no-plots"])
+    assert rc == 0
+    rows = json.loads((out / "results.json").read_text())
+    assert [r["policy"] for r in rows] == [evaluate.policy_name(str(tiny_run)), "baseline"]
+
+
+def test_baseline_through_evaluate_is_the_standalone_controller(tmp_path):
+    rc = evaluate.main(["--policy", "baseline", "--slope-set", "paper", "--out", str(tmp_path),
+                        "--no-plots"])
+    assert rc == 0
+    rows = json.loads((tmp_path / "results.json").read_text())
+    # the documented schema
+    for key in evaluate.RESULT_KEYS:
+        assert key in rows[0], key
+    assert len(rows[0]["success_ci95"]) == 2 and rows[0]["episodes"] == 1
+    rec = rows[0]["records"][0]
+    _, log = run_episode(DEFAULT_PARAMS, Terrain([(0.22, 7.18)]), steps=10)
+    assert rec["estimates_deg"] == [t.estimate_deg for t in log.truth]
+    assert rec["success"] and rows[0]["success_rate"] == 1.0
+    assert (tmp_path / "results.csv").read_text().startswith("policy,slope_set,episodes")
+
+
+def test_constant_policy_file_and_bad_files(tmp_path):
+    good = tmp_path / "c.json"
+    good.write_text(json.dumps({"action": [0, 0, 0, 0.5, 0.5, 0]}))
+    assert ConstantPolicy.load(good).action[3] == pytest.approx(0.5)
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    assert evaluate.main(["--policy", f"constant:{bad}", "--out", str(tmp_path)]) == 2
+    zipless = tmp_path / "model.zip"
+    zipless.write_bytes(b"garbage")
+    with pytest.raises(evaluate.PolicyError, match="corrupted"):
+        evaluate.SB3Policy(str(zipless))
+    with pytest.raises(evaluate.PolicyError, match="no such"):
+        evaluate.SB3Policy(str(tmp_path / "missing.zip"))
+
+
+def test_rl_zoo_starts_training_from_our_yaml(tiny_config, tmp_path):
+    cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "BipedSlope-v0",
+           "--gym-packages", "biped_slope_env", "--conf-file", str(tiny_config), "-n", "64",
+           "--log-folder", str(tmp_path), "--eval-freq", "-1", "--seed", "0"]
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=600, cwd=ROOT)
+    assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
+    assert list(tmp_path.rglob("BipedSlope-v0.zip"))
