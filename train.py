@@ -31,7 +31,15 @@ import time
 import yaml
 
 from agents.constant import atomic_write_text
-from agents.ppo import DEFAULT_CONFIG, load_config, make_model, make_vec_env
+from agents.ppo import (
+    DEFAULT_CONFIG,
+    atomic_checkpoint_callback,
+    atomic_save_model,
+    atomic_save_vecnormalize,
+    load_config,
+    make_model,
+    make_vec_env,
+)
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -86,12 +94,7 @@ def _latest_save(out: pathlib.Path) -> tuple[pathlib.Path, pathlib.Path] | None:
 def main(argv=None) -> int:
     args = parse_args(argv)
     from stable_baselines3 import PPO
-    from stable_baselines3.common.callbacks import (
-        BaseCallback,
-        CallbackList,
-        CheckpointCallback,
-        EvalCallback,
-    )
+    from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalCallback
     from stable_baselines3.common.vec_env import VecNormalize
 
     import biped_slope_env
@@ -130,29 +133,25 @@ def main(argv=None) -> int:
 
     def save_vecnormalize(path: pathlib.Path) -> None:
         if isinstance(venv, VecNormalize):
-            tmp = path.with_suffix(".tmp")
-            venv.save(str(tmp))
-            tmp.replace(path)
+            atomic_save_vecnormalize(venv, path)
 
     def save_all() -> None:
-        tmp = out / "model.tmp.zip"
-        model.save(str(tmp))
-        tmp.replace(out / "model.zip")
+        atomic_save_model(model, out / "model.zip")
         save_vecnormalize(out / "vecnormalize.pkl")
 
-    class SaveBestVecNormalize(BaseCallback):
+    class SaveBest(BaseCallback):  # on a new best: the model and its statistics, atomically
         def _on_step(self) -> bool:
+            atomic_save_model(self.model, out / "best_model.zip")
             save_vecnormalize(out / "best_vecnormalize.pkl")
             return True
 
     per_env = lambda steps: max(1, steps // n_envs)  # noqa: E731  (callbacks count per env)
     callbacks = CallbackList([
-        CheckpointCallback(per_env(args.checkpoint_freq), str(out / "checkpoints"),
-                           name_prefix="ppo", save_vecnormalize=True),
+        atomic_checkpoint_callback(per_env(args.checkpoint_freq), str(out / "checkpoints"),
+                                   name_prefix="ppo", save_vecnormalize=True),
         EvalCallback(eval_env, n_eval_episodes=args.eval_episodes,
-                     eval_freq=per_env(args.eval_freq), best_model_save_path=str(out),
-                     log_path=str(out), deterministic=True,
-                     callback_on_new_best=SaveBestVecNormalize()),
+                     eval_freq=per_env(args.eval_freq), best_model_save_path=None,
+                     log_path=str(out), deterministic=True, callback_on_new_best=SaveBest()),
     ])
     config = {
         "args": vars(args), "n_envs": n_envs, "total_timesteps": total,

@@ -90,3 +90,39 @@ def make_model(cfg: dict, venv, seed: int, tensorboard_log: str | None = None):
 
     return PPO(cfg["policy"], venv, seed=seed, tensorboard_log=tensorboard_log, verbose=0,
                device="cpu", **cfg["hyperparams"])
+
+
+def atomic_save_model(model, path: str | pathlib.Path) -> None:
+    """``model.save`` through a temporary file and a rename: a crash never leaves half a zip."""
+    import os
+
+    path = pathlib.Path(path)
+    tmp = path.with_name(f".{path.stem}.tmp.zip")
+    model.save(str(tmp))
+    os.replace(tmp, path)
+
+
+def atomic_save_vecnormalize(vecnormalize, path: str | pathlib.Path) -> None:
+    import os
+
+    path = pathlib.Path(path)
+    tmp = path.with_name(f".{path.name}.tmp")
+    vecnormalize.save(str(tmp))
+    os.replace(tmp, path)
+
+
+def atomic_checkpoint_callback(*args, **kwargs):
+    """SB3's CheckpointCallback, writing each checkpoint atomically."""
+    from stable_baselines3.common.callbacks import CheckpointCallback
+
+    class AtomicCheckpointCallback(CheckpointCallback):
+        def _on_step(self) -> bool:
+            if self.n_calls % self.save_freq == 0:
+                atomic_save_model(self.model, self._checkpoint_path(extension="zip"))
+                vn = self.model.get_vec_normalize_env()
+                if self.save_vecnormalize and vn is not None:
+                    atomic_save_vecnormalize(
+                        vn, self._checkpoint_path("vecnormalize_", extension="pkl"))
+            return True
+
+    return AtomicCheckpointCallback(*args, **kwargs)

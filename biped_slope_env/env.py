@@ -185,8 +185,15 @@ class BipedSlopeEnv(gym.Env):
                  friction=1.0, model_mass_scale=1.0, encoder_noise_rad=0.0, touch_noise_n=0.0,
                  dob_inertia_scale=1.0, reward_weights: dict | None = None,
                  render_mode: str | None = None, width: int = 640, height: int = 360,
-                 params: Params = DEFAULT_PARAMS) -> None:
+                 params: Params = DEFAULT_PARAMS, **unknown) -> None:
         super().__init__()
+        if unknown:
+            import inspect
+
+            allowed = [p for p in inspect.signature(type(self).__init__).parameters
+                       if p not in ("self", "unknown")]
+            raise ValueError(f"BipedSlope-v0 got unknown argument(s) {sorted(unknown)}; "
+                             f"allowed: {', '.join(allowed)}")
         if not isinstance(params, Params):
             raise ValueError("params must be a biped_slope_env.params.Params")
         self.params = params
@@ -227,7 +234,10 @@ class BipedSlopeEnv(gym.Env):
             raise ValueError(f"render_mode = {render_mode!r}: one of "
                              f"{self.metadata['render_modes']} or None")
         self.render_mode = render_mode
-        self.width, self.height = int(width), int(height)
+        if not (isinstance(width, int) and isinstance(height, int) and 16 <= width <= 4096
+                and 16 <= height <= 4096):
+            raise ValueError(f"width, height = {width!r}, {height!r}: integers in [16, 4096]")
+        self.width, self.height = width, height
 
         self.action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
         self.observation_space = spaces.Box(-np.inf, np.inf, (OBS_SIZE,), np.float32)

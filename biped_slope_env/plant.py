@@ -305,9 +305,14 @@ class Plant:
                     return True
         return False
 
+    _BAD = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
+            mujoco.mjtWarning.mjWARN_BADQVEL)
+
     def is_unstable(self) -> bool:
+        """Non-finite state, or MuJoCo's own bad qacc/qpos/qvel warnings (it resets the state
+        to qpos0 when it sees them, which would otherwise look like a teleport)."""
         d = self.data
         return bool(
             not np.all(np.isfinite(d.qpos)) or not np.all(np.isfinite(d.qvel))
-            or d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
+            or any(d.warning[w].number > 0 for w in self._BAD)
         )

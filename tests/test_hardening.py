@@ -1,0 +1,181 @@
+"""Bad input fails loudly and precisely; faults end episodes cleanly; interrupted work is kept."""
+
+import hashlib
+import json
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import time
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import biped_slope_env  # noqa: F401
+from biped_slope_env.params import Params, RobotParams
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture()
+def env():
+    e = gym.make("BipedSlope-v0")
+    e.reset(seed=0)
+    yield e
+    e.close()
+
+
+@pytest.mark.parametrize("bad, match", [
+    ([0, 0, np.nan, 0, 0, 0], r"action\[2\] \(k3\)"),
+    ([0, 0, 0, 0, 0, np.inf], r"action\[5\] \(omega_ref_rad_s\)"),
+    ([0, 0, 0], r"shape \(6,\)"),
+    (np.zeros((2, 6)), r"shape \(6,\)"),
+    (np.array(["a"] * 6), "real numbers"),
+])
+def test_bad_actions_are_named_errors(env, bad, match):
+    with pytest.raises(ValueError, match=match):
+        env.step(np.asarray(bad))
+
+
+def test_out_of_range_actions_are_clipped_and_counted(env):
+    _, _, _, _, info = env.step(np.array([5, -5, 0.5, 0, 0, 1.0], np.float32))
+    assert info["actions_clipped"] == 2
+    assert info["gains"]["k1"] == pytest.approx(4 * 20.0)  # clipped to +1
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"bogus": 1}, "unknown argument"),
+    ({"step_period_s": -1.0}, "step_period_s"),
+    ({"payload_kg": (5, 1)}, "payload_kg"),
+    ({"friction": "high"}, "friction"),
+    ({"slope_set": "moon"}, "unknown slope set"),
+    ({"decision_period_s": 0.0}, "decision_period_s"),
+    ({"reward_weights": {"speed": 1.0}}, "unknown term"),
+    ({"params": Params(robot=RobotParams(hip_mass_kg=7.2))} | {"course_steps": 0},
+     "course_steps"),
+])
+def test_bad_configuration_fails_at_make(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        gym.make("BipedSlope-v0", **kwargs)
+
+
+def test_bad_parameters_and_terrain_fail_before_the_physics(env):
+    with pytest.raises(ValueError, match="hip_mass_kg"):
+        RobotParams(hip_mass_kg=-1.0)
+    with pytest.raises(ValueError, match="strictly increasing"):
+        env.reset(options={"terrain": [(0.5, 3.0), (0.4, 2.0)]})
+    with pytest.raises(ValueError, match="supported range"):
+        env.reset(options={"terrain": [(0.3, 80.0)]})
+    with pytest.raises(ValueError, match="behind the robot"):
+        env.reset(options={"terrain": [(-0.2, 5.0)]})
+    with pytest.raises(ValueError, match="pair of numbers"):
+        env.reset(options={"terrain": [(0.3, "steep")]})
+
+
+def _inject_nan(e):
+    e.unwrapped.sim.plant.data.qvel[4] = np.nan
+
+
+def test_unstable_simulation_terminates_cleanly_and_resets(env):
+    env.step(np.zeros(6, np.float32))
+    _inject_nan(env)
+    obs, r, term, trunc, info = env.step(np.zeros(6, np.float32))
+    assert term and info["sim_unstable"] and info["fallen"]
+    assert np.all(np.isfinite(obs)) and np.isfinite(r)
+    obs, info = env.reset(seed=1)
+    obs, r, term, _, info = env.step(np.zeros(6, np.float32))
+    assert not term and not info["sim_unstable"] and np.all(np.isfinite(obs))
+
+
+def test_a_fault_inside_a_vector_env_does_not_raise():
+    venv = gym.make_vec("BipedSlope-v0", num_envs=2, vectorization_mode="sync")
+    venv.reset(seed=[0, 1])
+    _inject_nan(venv.envs[0])
+    obs, r, term, trunc, info = venv.step(np.zeros((2, 6), np.float32))
+    assert term[0] and not term[1] and info["sim_unstable"][0]
+    obs, *_ = venv.step(np.zeros((2, 6), np.float32))  # autoreset of env 0
+    assert np.all(np.isfinite(obs))
+    venv.close()
+
+
+segments = st.lists(
+    st.tuples(st.floats(0.17, 3.0), st.floats(-20.0, 20.0)), max_size=3
+).map(lambda segs: sorted({round(x, 3): a for x, a in segs}.items()))
+actions = st.lists(st.lists(st.floats(-3.0, 3.0, allow_nan=False), min_size=6, max_size=6),
+                   min_size=1, max_size=25)
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(terrain=segments, acts=actions, seed=st.integers(0, 2**16))
+def test_fuzz_random_actions_and_terrains(terrain, acts, seed):
+    e = gym.make("BipedSlope-v0", decision_period_s=0.2)
+    obs, _ = e.reset(seed=seed, options={"terrain": terrain})
+    assert e.observation_space.contains(obs)
+    for a in acts:
+        obs, r, term, trunc, info = e.step(np.asarray(a, np.float32))
+        assert obs.shape == e.observation_space.shape and obs.dtype == np.float32
+        assert np.all(np.isfinite(obs)) and np.isfinite(r)
+        assert all(np.isfinite(v) for k, v in info.items() if isinstance(v, float))
+        if term or trunc:
+            obs, _ = e.reset(seed=seed + 1)
+    e.close()
+
+
+_EPISODE_HASH = """
+import hashlib, numpy as np, gymnasium as gym, biped_slope_env
+e = gym.make("BipedSlope-v0", payload_kg=(0, 4), step_period_s=(1.5, 3.0))
+obs, _ = e.reset(seed=123)
+h = hashlib.sha256(obs.tobytes())
+rng = np.random.default_rng(5)
+for _ in range(30):
+    obs, r, *_ = e.step(rng.uniform(-1, 1, 6).astype(np.float32))
+    h.update(obs.tobytes()); h.update(np.float64(r).tobytes())
+print(h.hexdigest())
+"""
+
+
+def test_same_seed_and_actions_identical_across_processes():
+    digests = {subprocess.run([sys.executable, "-c", _EPISODE_HASH], capture_output=True,
+                              text=True, check=True).stdout.strip() for _ in range(2)}
+    local = {}
+    exec(compile(_EPISODE_HASH.replace("print(h.hexdigest())", "out = h.hexdigest()"),
+                 "<hash>", "exec"), local)
+    assert len(digests) == 1 and digests == {local["out"]}
+    assert hashlib.sha256(b"").hexdigest() not in digests
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_interrupted_training_saves_and_resumes_with_step_count(tmp_path, sig):
+    raw = yaml.safe_load((ROOT / "agents" / "ppo.yml").read_text())
+    raw["BipedSlope-v0"].update(n_envs=1, n_steps=64, batch_size=32, n_epochs=1,
+                                env_kwargs={"slope_set": "train"})
+    cfg = tmp_path / "cfg.yml"
+    cfg.write_text(yaml.safe_dump(raw))
+    out = tmp_path / "run"
+    cmd = [sys.executable, "train.py", "--timesteps", "100000", "--n-envs", "1", "--out",
+           str(out), "--config", str(cfg), "--checkpoint-freq", "64", "--eval-freq", "100000",
+           "--no-progress"]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    deadline = time.time() + 300
+    while not list((out / "checkpoints").glob("ppo_128_steps.zip")) and time.time() < deadline:
+        time.sleep(0.5)
+    assert proc.poll() is None, proc.stdout.read().decode()[-2000:]
+    os.kill(proc.pid, sig)
+    output, _ = proc.communicate(timeout=120)
+    assert proc.returncode == 130, output.decode()[-2000:]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["interrupted"] and summary["timesteps"] >= 128
+    assert (out / "model.zip").exists() and (out / "vecnormalize.pkl").exists()
+    assert not list(out.glob(".*tmp*"))  # no half-written files left behind
+    done = summary["timesteps"]
+    target = done + 128
+    res = subprocess.run([*cmd[:3], str(target), *cmd[4:], "--resume"], cwd=ROOT,
+                         capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
+    assert f"at {done} steps" in res.stdout
+    assert json.loads((out / "summary.json").read_text())["timesteps"] >= target
