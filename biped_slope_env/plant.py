@@ -216,6 +216,10 @@ class Plant:
         self.q = sd[0:6]  # views into sensordata: joint angles [rad]
         self.qd = sd[6:12]  # joint velocities [rad/s]
         self.touch = sd[12:16]  # normal forces at L toe, L heel, R toe, R heel [N]
+        self._warnings = self.data.warning.number  # a live view of MuJoCo's warning counters
+        self._ctrl = self.data.ctrl
+        self._robot_geom_mask = np.zeros(m.ngeom, dtype=bool)  # robot geoms other than soles
+        self._robot_geom_mask[sorted(self.robot_geoms - self.foot_geoms)] = True
         self._payload_id = m.body("payload").id
         self._friction_geoms = [*self._ground_ids, *(m.geom(f"{s}_sole").id for s in "LR")]
         self.terrain = Terrain([])
@@ -279,7 +283,7 @@ class Plant:
 
     def step(self, tau: np.ndarray, nstep: int = 1) -> None:
         """Apply joint torques (physical order, N·m) and advance ``nstep`` physics steps."""
-        self.data.ctrl[:] = tau
+        np.copyto(self._ctrl, tau)
         mujoco.mj_step(self.model, self.data, nstep)
 
     @property
@@ -298,21 +302,16 @@ class Plant:
     def non_foot_ground_contact(self) -> bool:
         """True when any robot geom other than a sole touches the ground."""
         d = self.data
-        for i in range(d.ncon):
-            g1, g2 = d.contact.geom1[i], d.contact.geom2[i]
-            for g in (g1, g2):
-                if g in self.robot_geoms and g not in self.foot_geoms:
-                    return True
-        return False
+        if d.ncon == 0:
+            return False
+        return bool(self._robot_geom_mask[d.contact.geom[: d.ncon]].any())
 
-    _BAD = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
-            mujoco.mjtWarning.mjWARN_BADQVEL)
+    _BAD = [int(w) for w in (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
+                             mujoco.mjtWarning.mjWARN_BADQVEL)]
 
     def is_unstable(self) -> bool:
         """Non-finite state, or MuJoCo's own bad qacc/qpos/qvel warnings (it resets the state
         to qpos0 when it sees them, which would otherwise look like a teleport)."""
         d = self.data
-        return bool(
-            not np.all(np.isfinite(d.qpos)) or not np.all(np.isfinite(d.qvel))
-            or any(d.warning[w].number > 0 for w in self._BAD)
-        )
+        return bool(self._warnings[self._BAD].any()
+                    or not math.isfinite(float(d.qpos.sum() + d.qvel.sum())))

@@ -107,10 +107,11 @@ class Simulation:
     def tick(self) -> np.ndarray:
         """One control tick: sensors -> controller -> torques -> one physics step."""
         p = self.plant
+        t = p.data.time
         if self._rng is None:
-            tau = self.walker.step(p.data.time, p.q, p.qd, p.touch)
+            tau = self.walker.step(t, p.q, p.qd, p.touch)
         else:
-            tau = self.walker.step(p.data.time, *self._noisy_sensors())
+            tau = self.walker.step(t, *self._noisy_sensors())
         p.step(tau)
         return tau
 

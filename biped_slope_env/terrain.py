@@ -14,6 +14,7 @@ the default training distribution.
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -56,21 +57,25 @@ class Terrain:
         object.__setattr__(self, "_xs", np.array(xs))
         object.__setattr__(self, "_angles_deg", np.array(angles))
         object.__setattr__(self, "_heights", np.array(heights))
+        # plain lists for the scalar queries (bisect on a list is faster than numpy here)
+        object.__setattr__(self, "_xs_list", [float(x) for x in xs])
+        object.__setattr__(self, "_h_list", [float(h) for h in heights])
+        object.__setattr__(self, "_angles_list", [float(a) for a in angles])
+        object.__setattr__(self, "_tans", [math.tan(math.radians(a)) for a in angles])
 
     # --- ground truth queries (scoring and info only) -----------------------------------------
     def _index(self, x: float) -> int:
-        i = int(np.searchsorted(self._xs, x, side="right")) - 1
-        return min(max(i, 0), len(self._angles_deg) - 1)
+        i = bisect.bisect_right(self._xs_list, x) - 1
+        return min(max(i, 0), len(self._tans) - 1)
 
     def height(self, x: float) -> float:
         """Ground height [m] at horizontal position ``x`` [m]."""
         i = self._index(x)
-        slope = math.tan(math.radians(self._angles_deg[i]))
-        return float(self._heights[i] + (x - self._xs[i]) * slope)
+        return self._h_list[i] + (x - self._xs_list[i]) * self._tans[i]
 
     def angle_deg(self, x: float) -> float:
         """Ground inclination [deg] at ``x`` [m] (the segment's angle; right-continuous)."""
-        return float(self._angles_deg[self._index(x)])
+        return self._angles_list[self._index(x)]
 
     @property
     def breakpoints(self) -> np.ndarray:

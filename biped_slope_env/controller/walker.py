@@ -39,12 +39,12 @@ from enum import IntEnum
 import numpy as np
 
 from ..params import Gains, Params
+from .command import joint_command
 from .dob import DisturbanceObserver
 from .inclinometer import swing_gravity_error
 from .kinematics import PERM, SIGN, ChainModel, ChainState, compute
-from .nullspace import joint_accel, null_space_vector
 from .slope import Arc, slope_from_foot_angle
-from .trajectory import nominal_tip, rotate, smoothstep
+from .trajectory import swing_reference
 
 __all__ = ["Walker", "Phase", "StepRecord", "Sensors"]
 
@@ -117,19 +117,22 @@ class Walker:
         self.dob = DisturbanceObserver(params.gains.dob_cutoff_rad_s, params.sim.dt_s, lim)
         self.dob_inertia_scale = dob_inertia_scale
         self.touch_threshold = r.touch_threshold_n
-        self.foot_inertia = r.sole_mass_kg * r.L0_m**2  # a foot about its ankle [kg m²]
         self._psi = np.zeros(6)
         self._qdd = np.zeros(6)
         self._qdd_phys = np.zeros(6)
         self._Jn = np.zeros(6)
         self._xdd_cmd = np.zeros(3)
         self._ref = _Refs()
+        self._targets = np.zeros(4)  # sx_d, sy_d, h0, θ6^d
+        self._sole_center = self.model.sole_center_m
+        self._dmax = COG_RATE_M_S * params.sim.dt_s
+        self._inertia = np.array([self.model.armature, r.sole_mass_kg * r.L0_m**2,
+                                  dob_inertia_scale])
         self._tau_chain = np.zeros(6)
         self._qdd_meas = np.zeros(6)
         self._incl_n = max(1, int(round(INCL_WINDOW_S / (INCL_EVERY * params.sim.dt_s))))
         self._incl_buf = np.zeros(self._incl_n)
         self.set_gains(params.gains)
-        self.h0 = 0.0
         self._t_prev = 0.0
         self.reset(np.zeros(6), np.zeros(6))
 
@@ -137,7 +140,21 @@ class Walker:
     def set_gains(self, gains: Gains) -> None:
         """Gains in force from now on (the env changes them once per decision period)."""
         self.gains = gains
+        self._gains = np.array([gains.Kp, gains.Kv, gains.k1, gains.k2, gains.k3, gains.k4,
+                                gains.k5])
         self.dob.set_cutoff(gains.dob_cutoff_rad_s)
+
+    # targets of the performance functions, shared with the compiled command (command.py)
+    sx_d = property(lambda self: self._targets[0],
+                    lambda self, v: self._targets.__setitem__(0, v), doc="COG x target [m]")
+    sy_d = property(lambda self: self._targets[1],
+                    lambda self, v: self._targets.__setitem__(1, v), doc="COG y target [m]")
+    h0 = property(lambda self: self._targets[2],
+                  lambda self, v: self._targets.__setitem__(2, v),
+                  doc="COG height above the support plane [m]")
+    th6_d = property(lambda self: self._targets[3],
+                     lambda self, v: self._targets.__setitem__(3, v),
+                     doc="swing-foot link angle target θ6^d [rad]")
 
     def reset(self, q: np.ndarray, qd: np.ndarray, support: int = 1) -> None:
         """Start standing in double support on ground known to be flat (α_s = 0)."""
@@ -204,49 +221,22 @@ class Walker:
         sw_toe, sw_heel = touch[sw] > thr, touch[sw + 1] > thr
         sp_toe, sp_heel = touch[sp] > thr, touch[sp + 1] > thr
         sp_flat = sp_toe and sp_heel
-        g = self.gains
-
         if self.phase == Phase.SETTLE or self.phase == Phase.DOUBLE:
             hold = self._double_support(t, kin, sw_toe, sw_heel, sp_flat)
         else:
             hold = False
             self._single_support(t, kin, sw_toe, sw_heel, sp_toe, sp_heel)
 
-        if hold:  # damp every joint: no servo on the closed chain
-            for j in range(6):
-                self._qdd[j] = -g.k1 * kin.qd[j]
-        else:
-            m = 3 if self.phase == Phase.ARC else 2
-            ref = self._ref
-            tip = kin.pts[7]
-            # Eq. 4: PD on the task (tip x, tip y [, θ6]) with the reference's feed-forward
-            ex = (ref.x[0] - tip[0], ref.x[1] - tip[1], ref.x[2] - kin.th[6])
-            evx = (ref.xd[0] - kin.tipv[0], ref.xd[1] - kin.tipv[1], ref.xd[2] - kin.thd[6])
-            for r in range(m):
-                self._xdd_cmd[r] = ref.xdd[r] + g.Kp * ex[r] + g.Kv * evx[r]
-            # COG x target (Eq. 8): the midpoint of the two feet, each taken at its sole's
-            # centre (midway between its toe and heel sensors), not under the ankle
-            c = self.model.sole_center_m
-            sx = 0.5 * (c * math.cos(self.alpha) + tip[0] - c * math.sin(kin.th[6]))
-            # rate-limited: a jump would demand more COG acceleration than the foot can carry
-            dmax = COG_RATE_M_S * self.params.sim.dt_s
-            self.sx_d += min(max(sx - self.sx_d, -dmax), dmax)
-            # COG height: a constant height above the estimated support plane (Eq. 7)
-            self.sy_d = self.h0 + self.sx_d * math.tan(self.alpha)
-            null_space_vector(kin.qd, kin.Jc, kin.cog, kin.th, g.k1, g.k2, g.k3, g.k4, g.k5,
-                              self.sx_d, self.sy_d, 0.5 * math.pi, self.th6_d, self._psi)
-            joint_accel(kin.Jt, kin.dJdq, self._xdd_cmd, m, self._psi, self._qdd)  # Eq. 5
-
-        # chain -> physical joints, and the DOB's nominal inertias
-        perm = PERM[self.support]
-        arm = self.model.armature
-        for i in range(6):
-            k = perm[i]
-            self._qdd_phys[k] = SIGN[i] * self._qdd[i]
-            self._Jn[k] = self.dob_inertia_scale * (arm + kin.Mdiag[i])
-        if hold:  # both feet down: the rear ankle may unload, its foot alone is safe for J_n
-            self._Jn[perm[0]] = self.dob_inertia_scale * (arm + self.foot_inertia)
-        return self.dob.step(self._qdd_phys, qd, self._Jn)
+        m = 0 if hold else (3 if self.phase == Phase.ARC else 2)
+        ref, dob = self._ref, self.dob
+        # Eq. 4, the COG targets, Eq. 5-12 and the DOB, in one compiled call (command.py)
+        joint_command(m, self.support, self.alpha, kin.pts, kin.th, kin.thd, kin.tipv, kin.qd,
+                      kin.Jt, kin.dJdq, kin.cog, kin.Jc, kin.Mdiag, ref.x, ref.xd, ref.xdd,
+                      self._gains, self._targets, self._sole_center, self._dmax, PERM, SIGN,
+                      self._inertia, qd, dob.qd_prev, dob.limits, dob.alpha, dob.dt,
+                      dob.tau_hat, dob.tau, dob.work, self._xdd_cmd, self._psi, self._qdd,
+                      self._qdd_phys, self._Jn)
+        return dob.tau
 
     # --- phases -----------------------------------------------------------------------------
     def _double_support(self, t, kin, sw_toe, sw_heel, sp_flat) -> bool:
@@ -388,21 +378,10 @@ class Walker:
 
     def _swing_reference(self, tau: float, p) -> None:
         """Eq. 2-3 rotated by the support plane (Eq. 20), blended from the measured start."""
-        a = self.alpha
-        x, y, xd, yd, xdd, ydd = nominal_tip(tau, p.D_m, p.H_m, p.T_s, p.descend_speed_m_s)
-        x, y = rotate(a, x, y)
-        xd, yd = rotate(a, xd, yd)
-        xdd, ydd = rotate(a, xdd, ydd)
-        b, bd, bdd = smoothstep(tau, p.blend_s)
-        x0, y0 = rotate(a, -0.5 * p.D_m, 0.0)
-        dx, dy = self.start_tip[0] - x0, self.start_tip[1] - y0
         r = self._ref
-        r.x[0], r.x[1] = x + (1 - b) * dx, y + (1 - b) * dy
-        r.xd[0], r.xd[1] = xd - bd * dx, yd - bd * dy
-        r.xdd[0], r.xdd[1] = xdd - bdd * dx, ydd - bdd * dy
-        # swing-foot angle target: from the measured angle to the slope-aligned sole (Eq. 11)
-        th_target = a - 0.5 * math.pi
-        self.th6_d = th_target + (1 - b) * (self.start_th6 - th_target)
+        self.th6_d = swing_reference(tau, p.D_m, p.H_m, p.T_s, p.descend_speed_m_s, p.blend_s,
+                                     self.alpha, self.start_tip[0], self.start_tip[1],
+                                     self.start_th6, r.x, r.xd, r.xdd)
 
     def _touchdown(self, t: float, kin) -> None:
         """Both ends touch: Eq. 19, then double support."""
