@@ -38,8 +38,9 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 
 from agents.baseline import BaselinePolicy
-from agents.constant import ConstantPolicy, atomic_write_text
+from agents.constant import ConstantPolicy
 from biped_slope_env.benchmark import EpisodeSpec, aggregate, run_policy_episode, suite
+from biped_slope_env.fileio import atomic_write_text
 from biped_slope_env.terrain import parse_terrain
 
 RESULT_KEYS = ("policy", "slope_set", "episodes", "success_rate", "success_ci95", "distance_m",

@@ -30,7 +30,6 @@ import time
 
 import yaml
 
-from agents.constant import atomic_write_text
 from agents.ppo import (
     DEFAULT_CONFIG,
     atomic_checkpoint_callback,
@@ -40,6 +39,7 @@ from agents.ppo import (
     make_model,
     make_vec_env,
 )
+from biped_slope_env.fileio import atomic_write_text
 
 
 def parse_args(argv=None) -> argparse.Namespace:

@@ -15,11 +15,12 @@ import json
 import os
 import pathlib
 import sys
-import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
+
+from biped_slope_env.fileio import atomic_write_text
 
 
 class ConstantPolicy:
@@ -49,16 +50,6 @@ class ConstantPolicy:
         if obs.ndim == 2:
             return np.repeat(self.action[None], obs.shape[0], axis=0), state
         return self.action.copy(), state
-
-
-def atomic_write_text(path: str | os.PathLike, text: str) -> None:
-    """Write a file through a temporary file and a rename: never half-written."""
-    path = pathlib.Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    with os.fdopen(fd, "w") as f:
-        f.write(text)
-    os.replace(tmp, path)
 
 
 def _episode_return(args) -> float:

@@ -70,7 +70,7 @@ def main() -> None:
               else float("nan"), "wall_s": time.time() - t0}
     print(json.dumps(report, indent=2))
     if args.json:
-        from agents.constant import atomic_write_text
+        from biped_slope_env.fileio import atomic_write_text
 
         atomic_write_text(args.json, json.dumps(report, indent=2))
 
