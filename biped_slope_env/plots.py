@@ -68,34 +68,33 @@ def slope_estimate(log: EpisodeLog, ax=None):
     return fig or ax.figure
 
 
-def cog_tracking(log: EpisodeLog):
-    """Fig. 10: COG x and y (controller's frame) against their targets."""
+def _xy_tracking(t, response, target, kind: str, resp_label: str, target_label: str,
+                 title: str, color: str):
+    """Two stacked panels (x, y) of a response against its target."""
     fig, axes = plt.subplots(2, 1, figsize=(8, 4.8), sharex=True)
-    cog, tgt = np.asarray(log.cog), np.asarray(log.cog_target)
+    response, target = np.asarray(response, dtype=float), np.asarray(target, dtype=float)
     for k, (ax, name) in enumerate(zip(axes, ("x", "y"), strict=True)):
-        ax.plot(log.t, tgt[:, k], color="0.4", ls="--", label=f"target s_{name}^d")
-        ax.plot(log.t, cog[:, k], color="C0", label=f"response s_{name}")
-        ax.set_ylabel(f"COG {name} [m]")
+        ax.plot(t, target[:, k], color="0.4", ls="--", label=target_label.format(name))
+        ax.plot(t, response[:, k], color=color, label=resp_label.format(name))
+        ax.set_ylabel(f"{kind} {name} [m]")
         ax.grid(alpha=0.3)
         ax.legend(loc="best")
     axes[-1].set_xlabel("time [s]")
-    axes[0].set_title("Centre of gravity (support-foot frame)")
+    axes[0].set_title(title)
     return fig
+
+
+def cog_tracking(log: EpisodeLog):
+    """Fig. 10: COG x and y (controller's frame) against their targets."""
+    return _xy_tracking(log.t, log.cog, log.cog_target, "COG", "response s_{}",
+                        "target s_{}^d", "Centre of gravity (support-foot frame)", "C0")
 
 
 def tip_tracking(log: EpisodeLog):
     """Fig. 11: the swing tip against its reference (Eq. 2-3, 13-18, 20)."""
-    fig, axes = plt.subplots(2, 1, figsize=(8, 4.8), sharex=True)
-    tip, ref = np.asarray(log.tip), np.asarray(log.tip_ref, dtype=float)
-    for k, (ax, name) in enumerate(zip(axes, ("x", "y"), strict=True)):
-        ax.plot(log.t, ref[:, k], color="0.4", ls="--", label=f"reference {name}^ref")
-        ax.plot(log.t, tip[:, k], color="C2", label=f"response {name}^res")
-        ax.set_ylabel(f"tip {name} [m]")
-        ax.grid(alpha=0.3)
-        ax.legend(loc="best")
-    axes[-1].set_xlabel("time [s]")
-    axes[0].set_title("Tip position of the free swing leg (support-foot frame)")
-    return fig
+    return _xy_tracking(log.t, log.tip, log.tip_ref, "tip", "response {}^res",
+                        "reference {}^ref",
+                        "Tip position of the free swing leg (support-foot frame)", "C2")
 
 
 def save_paper_figures(log: EpisodeLog, terrain: Terrain, out: str | pathlib.Path) -> list:
