@@ -256,6 +256,7 @@ def _write_video(path: pathlib.Path, frames) -> None:
     fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".mp4")
     os.close(fd)
     imageio.mimsave(tmp, frames, fps=10)
+    os.chmod(tmp, 0o644)
     os.replace(tmp, path)
 
 

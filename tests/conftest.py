@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import functools
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering in the tests (before mujoco loads)
 
 import pytest
 
