@@ -28,6 +28,31 @@ Instead, the estimate is the mean foot angle over the last ``ESTIMATE_WINDOW_S``
 support, while all four touch sensors report contact (both soles flat, so the chain's base
 angle is right and the landed foot's angle is the ground's); the
 heel-strike value (the paper's Eq. 19) is kept beside it in the record.
+
+Downslopes: where the paper is thin, and what this controller does
+------------------------------------------------------------------
+The paper only says the upslope method "can be extended" to the heel. Taken literally, the
+heel-first arc rotates the foot toe-down about its heel; when the foot straddles the slope's
+ridge the ridge blocks that rotation. Measured on this model at -3°: the arc pressed the swing
+foot into the ridge, the reaction rolled the support foot 5.9° toe-up (invisible to encoders),
+and the estimate read -8.8°. What this controller does, with the robot's own sensors only:
+
+1. the arc stops as soon as the support foot rocks: a support touch sensor that was on when
+   the arc began stays off for ``ROCK_DEBOUNCE_S``. It also stops when the rotation is blocked
+   (foot-angle error over ``ARC_BLOCK_RAD``). A stopped arc whose other end never touches
+   lands after ``ARC_BLOCKED_LAND_S``;
+2. in single support, an inclinometer built from the swing leg's own torques
+   (``inclinometer.py``) measures gravity's direction in the controller's frame. Once its
+   reading has settled (``INCL_WINDOW_S`` with a spread under ``INCL_SPREAD_RAD``) and differs
+   from α_s by more than ``REANCHOR_DEADBAND_RAD``, α_s moves towards it at
+   ``REANCHOR_RATE_RAD_S``, and with it the swing plan (Eq. 20) and the torso and COG targets.
+   This catches a support foot that rolled over the ridge;
+3. while a correction larger than ``PAUSE_ABOVE_RAD`` is due, the swing clock is held (the
+   foot hovers), at most ``MAX_PAUSE_S`` per step. The first foot on the slope therefore lands
+   with a good estimate.
+
+Measured (benchmarks/slope_range.py): -3, -5, -7.18 and -10° walk 10 steps with every on-slope
+estimate within 0.10°. Item 2 also bounds the flat-ground drift: every landing within 0.1°.
 """
 
 from __future__ import annotations
