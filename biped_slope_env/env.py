@@ -322,9 +322,9 @@ class BipedSlopeEnv(gym.Env):
         sim, ep = self.sim, self._episode
         plant = sim.plant
         hip_x = float(plant.data.qpos[0])
-        work0 = float(sim.walker.dob.work[0])
+        work0 = sim.walker.dob.work
         fallen = sim.run(self.n_ticks)
-        energy = float(sim.walker.dob.work[0]) - work0
+        energy = sim.walker.dob.work - work0
         ep["energy_j"] += energy
         unstable = fallen and sim.fall_reason == "simulation unstable"
         if unstable:  # keep everything finite: the state is garbage, do not read it further

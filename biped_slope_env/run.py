@@ -93,6 +93,8 @@ class Simulation:
         if terrain is not None:
             self.plant.set_terrain(terrain)
         self.plant.reset()
+        self.time = 0.0  # the robot's clock; advanced as MuJoCo advances data.time (bit-equal)
+        self._dt = self.plant.model.opt.timestep
         self.walker.reset(self.plant.q, self.plant.qd, support=1)
         self.fallen = False
         self.fall_reason = ""
@@ -107,12 +109,13 @@ class Simulation:
     def tick(self) -> np.ndarray:
         """One control tick: sensors -> controller -> torques -> one physics step."""
         p = self.plant
-        t = p.data.time
+        t = self.time
         if self._rng is None:
             tau = self.walker.step(t, p.q, p.qd, p.touch)
         else:
             tau = self.walker.step(t, *self._noisy_sensors())
         p.step(tau)
+        self.time = t + self._dt  # what mj_step did to data.time (reading it costs ~1 µs)
         return tau
 
     def run(self, n_ticks: int, check_every: int = 20) -> bool:

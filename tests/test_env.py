@@ -50,6 +50,7 @@ def test_zero_action_is_exactly_the_standalone_controller():
         env.step(np.zeros(6, np.float32))
         sim.run(env.n_ticks)
         np.testing.assert_array_equal(env.sim.plant.data.qpos, sim.plant.data.qpos)
+        assert sim.time == sim.plant.data.time  # the robot's clock is the simulator's, exactly
         np.testing.assert_array_equal(env.sim.plant.data.qvel, sim.plant.data.qvel)
 
 

@@ -23,18 +23,27 @@ import math
 from numba import njit
 
 from .dob import dob_step
+from .kinematics import kin_views
 from .nullspace import joint_accel, null_space_vector
 
 __all__ = ["joint_command"]
 
 
 @njit(cache=True)
-def joint_command(m, support, alpha, pts, th, thd, tipv, qd, Jt, dJdq, cog, Jc, Mdiag,
-                  ref_x, ref_xd, ref_xdd, gains, targets, sole_center, dmax, perm, sign,
-                  inertia, qd_phys, dob_qd_prev, dob_limits, dob_alpha, dt, tau_hat, tau, work,
-                  xdd_cmd, psi, qdd, qdd_phys, Jn):
-    """``gains`` = (Kp, Kv, k1, k2, k3, k4, k5); ``targets`` = (sx_d, sy_d, h0, θ6^d), of which
-    sx_d and sy_d are updated; ``inertia`` = (armature, foot inertia, DOB scale)."""
+def joint_command(m, support, alpha, kin, ref, gains, targets, consts, perm, sign, qd_phys,
+                  dob_state, dob_scal, scratch):
+    """Torques for this tick, written into ``dob_state[TAU]``.
+
+    ``kin``: a ``ChainState.buf``; ``ref``: rows x, ẋ, ẍ of the task reference (3 × 3);
+    ``gains`` = (Kp, Kv, k1, k2, k3, k4, k5); ``targets`` = (sx_d, sy_d, h0, θ6^d), of which
+    sx_d and sy_d are updated; ``consts`` = (sole centre [m], COG-x step per tick [m],
+    armature, foot inertia [kg m²], DOB inertia scale); ``scratch`` rows: ẍ_cmd, ψ, q̈_cmd
+    (chain), q̈_cmd (physical), J_n.
+    """
+    q, qd, pts, th, thd, Jt, dJdq, cog, Jc, Mdiag, tipv = kin_views(kin)
+    ref_x, ref_xd, ref_xdd = ref[0], ref[1], ref[2]
+    xdd_cmd, psi, qdd, qdd_phys, Jn = scratch[0], scratch[1], scratch[2], scratch[3], scratch[4]
+    sole_center, dmax = consts[0], consts[1]
     Kp, Kv, k1 = gains[0], gains[1], gains[2]
     if m == 0:  # double support: damp every joint, no servo on the closed chain
         for j in range(6):
@@ -54,11 +63,11 @@ def joint_command(m, support, alpha, pts, th, thd, tipv, qd, Jt, dJdq, cog, Jc, 
                           targets[0], targets[1], 0.5 * math.pi, targets[3], psi)
         joint_accel(Jt, dJdq, xdd_cmd, m, psi, qdd)  # Eq. 5
     # chain -> physical joints, and the DOB's nominal inertias
-    arm, scale = inertia[0], inertia[2]
+    arm, scale = consts[2], consts[4]
     for i in range(6):
         k = perm[support, i]
         qdd_phys[k] = sign[i] * qdd[i]
         Jn[k] = scale * (arm + Mdiag[i])
     if m == 0:  # both feet down: the rear ankle may unload, its foot alone is safe for J_n
-        Jn[perm[support, 0]] = scale * (arm + inertia[1])
-    dob_step(qdd_phys, qd_phys, dob_qd_prev, Jn, dob_limits, dob_alpha, dt, tau_hat, tau, work)
+        Jn[perm[support, 0]] = scale * (arm + consts[3])
+    dob_step(qdd_phys, qd_phys, dob_state, Jn, dob_scal)

@@ -27,49 +27,69 @@ from numba import njit
 __all__ = ["DisturbanceObserver", "dob_step"]
 
 
-@njit(cache=True)
-def dob_step(qdd_cmd, qd, qd_prev, Jn, limits, alpha, dt, tau_hat, tau, work):
-    """One tick of all six observers (physical order). Updates ``tau_hat`` and ``tau``.
+# rows of the observers' state array, and entries of their scalar array
+QD_PREV, LIMIT, TAU_HAT, TAU = 0, 1, 2, 3
+ALPHA, DT, WORK = 0, 1, 2
 
-    ``work[0]`` accumulates the mechanical work of last tick's torques, Σ_j |τ_j q̇_j| dt [J].
+
+@njit(cache=True)
+def dob_step(qdd_cmd, qd, state, Jn, scal):
+    """One tick of all six observers (physical order); writes the torques to ``state[TAU]``.
+
+    ``state`` rows: encoder velocity of last tick, torque limit, disturbance estimate τ̂, the
+    torque applied last tick; ``scal`` = (a, dt, work). ``work`` accumulates the mechanical
+    work of last tick's torques, Σ_j |τ_j q̇_j| dt [J].
     """
+    a, dt = scal[ALPHA], scal[DT]
+    tau = state[TAU]
+    tau_hat = state[TAU_HAT]
     for j in range(6):
-        work[0] += abs(tau[j] * qd[j]) * dt
-        qdd_meas = (qd[j] - qd_prev[j]) / dt
+        scal[WORK] += abs(tau[j] * qd[j]) * dt
+        qdd_meas = (qd[j] - state[QD_PREV, j]) / dt
         # the observer sees the torque that was really applied last tick (after saturation)
-        tau_hat[j] += alpha * (tau[j] - Jn[j] * qdd_meas - tau_hat[j])
+        tau_hat[j] += a * (tau[j] - Jn[j] * qdd_meas - tau_hat[j])
         t = Jn[j] * qdd_cmd[j] + tau_hat[j]
-        lim = limits[j]
+        lim = state[LIMIT, j]
         if t > lim:
             t = lim
         elif t < -lim:
             t = -lim
         tau[j] = t
-        qd_prev[j] = qd[j]
+        state[QD_PREV, j] = qd[j]
 
 
 class DisturbanceObserver:
     """State of the six observers; ``step`` returns the torques to apply (physical order)."""
 
     def __init__(self, cutoff_rad_s: float, dt_s: float, limits_nm: np.ndarray) -> None:
-        self.alpha = cutoff_rad_s * dt_s / (1.0 + cutoff_rad_s * dt_s)
+        self.state = np.zeros((4, 6))
+        self.scal = np.array([0.0, dt_s, 0.0])
+        self.qd_prev = self.state[QD_PREV]  # encoder velocities of last tick [rad/s]
+        self.limits = self.state[LIMIT]  # torque limits [N·m]
+        self.tau_hat = self.state[TAU_HAT]  # disturbance estimate [N·m]
+        self.tau = self.state[TAU]  # last applied torque [N·m]
+        self.limits[:] = limits_nm
         self.dt = dt_s
-        self.limits = np.asarray(limits_nm, dtype=float).copy()
-        self.tau_hat = np.zeros(6)  # disturbance estimate [N·m]
-        self.tau = np.zeros(6)  # last applied torque [N·m]
-        self.qd_prev = np.zeros(6)
-        self.work = np.zeros(1)  # Σ |τ q̇| dt since reset [J]
+        self.set_cutoff(cutoff_rad_s)
+
+    @property
+    def alpha(self) -> float:
+        return float(self.scal[ALPHA])
+
+    @property
+    def work(self) -> float:
+        """Σ |τ q̇| dt since reset [J]."""
+        return float(self.scal[WORK])
 
     def reset(self, qd: np.ndarray, tau_hat: np.ndarray | None = None) -> None:
         self.qd_prev[:] = qd
         self.tau_hat[:] = 0.0 if tau_hat is None else tau_hat
         self.tau[:] = self.tau_hat
-        self.work[0] = 0.0
+        self.scal[WORK] = 0.0
 
     def set_cutoff(self, cutoff_rad_s: float) -> None:
-        self.alpha = cutoff_rad_s * self.dt / (1.0 + cutoff_rad_s * self.dt)
+        self.scal[ALPHA] = cutoff_rad_s * self.dt / (1.0 + cutoff_rad_s * self.dt)
 
     def step(self, qdd_cmd: np.ndarray, qd: np.ndarray, Jn: np.ndarray) -> np.ndarray:
-        dob_step(qdd_cmd, qd, self.qd_prev, Jn, self.limits, self.alpha, self.dt,
-                 self.tau_hat, self.tau, self.work)
+        dob_step(qdd_cmd, qd, self.state, Jn, self.scal)
         return self.tau

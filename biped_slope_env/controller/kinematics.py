@@ -40,7 +40,8 @@ from numba import njit
 
 from ..params import RobotParams
 
-__all__ = ["ChainModel", "ChainState", "chain_kinematics", "PERM", "SIGN", "N_POINTS"]
+__all__ = ["ChainModel", "ChainState", "chain_kinematics", "kin_views", "PERM", "SIGN",
+           "N_POINTS"]
 
 N_POINTS = 8
 TIP_LINKS = (0, 1, 2, 4, 5, 6)  # links on the path from the base to the swing sole
@@ -49,6 +50,12 @@ TIP_LINKS = (0, 1, 2, 4, 5, 6)  # links on the path from the base to the swing s
 # supports; physical order is (L hip, L knee, L ankle, R hip, R knee, R ankle).
 PERM = np.array([[2, 1, 0, 3, 4, 5], [5, 4, 3, 0, 1, 2]], dtype=np.int64)
 SIGN = np.array([-1.0, -1.0, -1.0, 1.0, 1.0, 1.0])
+
+# layout of ChainState.buf (one array, so a compiled call takes it as one argument)
+_Q, _QD, _PTS, _TH, _THD, _JT, _DJDQ, _COG, _JC, _MDIAG, _TIPV, _SIZE = (
+    0, 6, 12, 28, 35, 42, 60, 63, 65, 77, 83, 85)
+# layout of ChainModel.vec: link lengths (7), point masses (8), distal masses (7), total (1)
+_LEN, _MASS, _DIST, _TOTAL = 0, 7, 15, 22
 
 
 class ChainModel:
@@ -72,6 +79,8 @@ class ChainModel:
             [m[1:].sum(), m[2:].sum(), m[3:].sum(), m[4], m[5:].sum(), m[6:].sum(), m[7]]
         )
         self.total_mass = float(m.sum())
+        self.vec = np.concatenate([self.lengths, self.masses, self.distal_mass,
+                                   [self.total_mass]])
         self.armature = r.armature_kgm2
         self.toe_m = r.L7_toe_m
         self.heel_m = r.L8_heel_m
@@ -82,27 +91,43 @@ class ChainState:
     """Preallocated outputs of ``chain_kinematics`` (one instance, reused every tick)."""
 
     def __init__(self) -> None:
-        self.q = np.zeros(6)  # chain joint angles q1..q6 [rad]
-        self.qd = np.zeros(6)  # chain joint velocities [rad/s]
-        self.pts = np.zeros((N_POINTS, 2))  # point positions in the support frame [m]
-        self.th = np.zeros(7)  # absolute link angles θ0..θ6 [rad]
-        self.thd = np.zeros(7)  # their rates [rad/s]
-        self.Jt = np.zeros((3, 6))  # task Jacobian: tip x, tip y, θ6
-        self.dJdq = np.zeros(3)  # J̇ q̇ of the task rows
-        self.cog = np.zeros(2)  # centre of gravity [m]
-        self.Jc = np.zeros((2, 6))  # COG Jacobian
-        self.Mdiag = np.zeros(6)  # diagonal of the fixed-base link-mass inertia [kg m²]
-        self.tipv = np.zeros(2)  # tip velocity [m/s]
+        self.buf = np.zeros(_SIZE)
+        (self.q,  # chain joint angles q1..q6 [rad]
+         self.qd,  # chain joint velocities [rad/s]
+         self.pts,  # point positions in the support frame (8 × 2) [m]
+         self.th,  # absolute link angles θ0..θ6 [rad]
+         self.thd,  # their rates [rad/s]
+         self.Jt,  # task Jacobian (3 × 6): tip x, tip y, θ6
+         self.dJdq,  # J̇ q̇ of the task rows
+         self.cog,  # centre of gravity [m]
+         self.Jc,  # COG Jacobian (2 × 6)
+         self.Mdiag,  # diagonal of the fixed-base link-mass inertia [kg m²]
+         self.tipv,  # tip velocity [m/s]
+         ) = kin_views(self.buf)
+
+
+@njit(cache=True)
+def kin_views(buf):
+    """Named views of a ChainState buffer (in Python and in compiled code alike)."""
+    return (buf[_Q:_Q + 6], buf[_QD:_QD + 6], buf[_PTS:_PTS + 16].reshape((8, 2)),
+            buf[_TH:_TH + 7], buf[_THD:_THD + 7], buf[_JT:_JT + 18].reshape((3, 6)),
+            buf[_DJDQ:_DJDQ + 3], buf[_COG:_COG + 2], buf[_JC:_JC + 12].reshape((2, 6)),
+            buf[_MDIAG:_MDIAG + 6], buf[_TIPV:_TIPV + 2])
 
 
 @njit(cache=True, fastmath=False)
-def chain_kinematics(alpha, q_phys, qd_phys, support, perm, sign, lengths, masses, distal_mass,
-                     total_mass, q, qd, pts, th, thd, Jt, dJdq, cog, Jc, Mdiag, tipv):
+def chain_kinematics(alpha, q_phys, qd_phys, support, perm, sign, model, buf):
     """Positions, absolute angles, tip Jacobian (with J̇q̇), COG and its Jacobian.
 
     ``q_phys``/``qd_phys`` are the six encoder readings in physical order; ``support`` is the
-    support leg (0 left, 1 right). All other arguments are outputs, overwritten.
+    support leg (0 left, 1 right); ``model`` is ``ChainModel.vec``. The results are written
+    into ``buf`` (a ``ChainState.buf``).
     """
+    q, qd, pts, th, thd, Jt, dJdq, cog, Jc, Mdiag, tipv = kin_views(buf)
+    lengths = model[_LEN:_LEN + 7]
+    masses = model[_MASS:_MASS + 8]
+    distal_mass = model[_DIST:_DIST + 7]
+    total_mass = model[_TOTAL]
     for i in range(6):
         k = perm[support, i]
         q[i] = sign[i] * q_phys[k]
@@ -185,8 +210,5 @@ def chain_kinematics(alpha, q_phys, qd_phys, support, perm, sign, lengths, masse
 def compute(model: ChainModel, state: ChainState, alpha: float, q_phys: np.ndarray,
             qd_phys: np.ndarray, support: int) -> ChainState:
     """Fill ``state`` for encoder readings ``q_phys``, ``qd_phys`` (physical order)."""
-    chain_kinematics(alpha, q_phys, qd_phys, support, PERM, SIGN, model.lengths, model.masses,
-                     model.distal_mass, model.total_mass, state.q, state.qd, state.pts,
-                     state.th, state.thd, state.Jt, state.dJdq, state.cog, state.Jc,
-                     state.Mdiag, state.tipv)
+    chain_kinematics(alpha, q_phys, qd_phys, support, PERM, SIGN, model.vec, state.buf)
     return state

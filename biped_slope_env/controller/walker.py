@@ -58,7 +58,7 @@ estimate within 0.10°. Item 2 also bounds the flat-ground drift: every landing 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from enum import IntEnum
 
 import numpy as np
@@ -122,11 +122,12 @@ class Sensors:
     touch: np.ndarray  # normal forces at L toe, L heel, R toe, R heel [N]
 
 
-@dataclass
 class _Refs:
-    x: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    xd: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    xdd: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    """The task reference: rows x, ẋ, ẍ of (tip x, tip y, θ6), in one array."""
+
+    def __init__(self) -> None:
+        self.buf = np.zeros((3, 3))
+        self.x, self.xd, self.xdd = self.buf[0], self.buf[1], self.buf[2]
 
 
 class Walker:
@@ -142,17 +143,15 @@ class Walker:
         self.dob = DisturbanceObserver(params.gains.dob_cutoff_rad_s, params.sim.dt_s, lim)
         self.dob_inertia_scale = dob_inertia_scale
         self.touch_threshold = r.touch_threshold_n
-        self._psi = np.zeros(6)
-        self._qdd = np.zeros(6)
-        self._qdd_phys = np.zeros(6)
-        self._Jn = np.zeros(6)
-        self._xdd_cmd = np.zeros(3)
+        # scratch of the compiled command: ẍ_cmd, ψ, q̈ (chain), q̈ (physical), J_n
+        self._scratch = np.zeros((5, 6))
+        self._xdd_cmd = self._scratch[0, :3]
+        self._psi, self._qdd, self._qdd_phys, self._Jn = self._scratch[1:]
         self._ref = _Refs()
         self._targets = np.zeros(4)  # sx_d, sy_d, h0, θ6^d
-        self._sole_center = self.model.sole_center_m
-        self._dmax = COG_RATE_M_S * params.sim.dt_s
-        self._inertia = np.array([self.model.armature, r.sole_mass_kg * r.L0_m**2,
-                                  dob_inertia_scale])
+        self._consts = np.array([self.model.sole_center_m, COG_RATE_M_S * params.sim.dt_s,
+                                 self.model.armature, r.sole_mass_kg * r.L0_m**2,
+                                 dob_inertia_scale])
         self._tau_chain = np.zeros(6)
         self._qdd_meas = np.zeros(6)
         self._incl_n = max(1, int(round(INCL_WINDOW_S / (INCL_EVERY * params.sim.dt_s))))
@@ -255,12 +254,9 @@ class Walker:
         m = 0 if hold else (3 if self.phase == Phase.ARC else 2)
         ref, dob = self._ref, self.dob
         # Eq. 4, the COG targets, Eq. 5-12 and the DOB, in one compiled call (command.py)
-        joint_command(m, self.support, self.alpha, kin.pts, kin.th, kin.thd, kin.tipv, kin.qd,
-                      kin.Jt, kin.dJdq, kin.cog, kin.Jc, kin.Mdiag, ref.x, ref.xd, ref.xdd,
-                      self._gains, self._targets, self._sole_center, self._dmax, PERM, SIGN,
-                      self._inertia, qd, dob.qd_prev, dob.limits, dob.alpha, dob.dt,
-                      dob.tau_hat, dob.tau, dob.work, self._xdd_cmd, self._psi, self._qdd,
-                      self._qdd_phys, self._Jn)
+        joint_command(m, self.support, self.alpha, kin.buf, ref.buf, self._gains,
+                      self._targets, self._consts, PERM, SIGN, qd, dob.state, dob.scal,
+                      self._scratch)
         return dob.tau
 
     # --- phases -----------------------------------------------------------------------------
