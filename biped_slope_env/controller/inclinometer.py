@@ -31,14 +31,29 @@ import math
 import numpy as np
 from numba import njit
 
+from .kinematics import kin_views
+
 __all__ = ["swing_gravity_error"]
 
 GRAVITY = 9.81  # [m/s²]
 
 
 @njit(cache=True)
-def swing_gravity_error(pts, th, thd, qdd, tau_chain, masses, lengths, armature):
-    """(Δ [rad], scale) from the swing leg's torques; scale ≈ 1 when the model fits."""
+def swing_gravity_error(kin, support, perm, sign, tau_phys, qd_phys, qd_prev_phys, dt, model,
+                        armature, tau_chain, qdd):
+    """(Δ [rad], scale) from the swing leg's torques; scale ≈ 1 when the model fits.
+
+    ``kin`` is this tick's ``ChainState.buf``; ``tau_phys`` the torque applied last tick and
+    ``qd_phys - qd_prev_phys`` the velocity change it caused (physical order); ``model`` is
+    ``ChainModel.vec``. ``tau_chain`` and ``qdd`` are scratch (chain order).
+    """
+    _, _, pts, th, thd, _, _, _, _, _, _ = kin_views(kin)
+    lengths = model[0:7]
+    masses = model[7:15]
+    for i in range(6):  # physical -> chain order (kinematics.PERM, SIGN)
+        k = perm[support, i]
+        tau_chain[i] = sign[i] * tau_phys[k]
+        qdd[i] = sign[i] * (qd_phys[k] - qd_prev_phys[k]) / dt
     # absolute angular accelerations of the links on the path to the swing sole (θ3 is off it)
     acc = np.empty(7)
     acc[0] = 0.0

@@ -71,7 +71,7 @@ from .kinematics import PERM, SIGN, ChainModel, ChainState, compute
 from .slope import Arc, slope_from_foot_angle
 from .trajectory import swing_reference
 
-__all__ = ["Walker", "Phase", "StepRecord", "Sensors"]
+__all__ = ["Walker", "Phase", "StepRecord"]
 
 ARC_BLOCK_RAD = math.radians(1.5)  # foot-angle error that means the arc is blocked
 ARC_MAX_RAD = math.radians(40.0)  # the arc never rotates further than this
@@ -111,15 +111,6 @@ class StepRecord:
     estimate_deg: float  # the estimate taken as the new support plane
     support: int  # the leg that lands and becomes the support (0 left, 1 right)
     arc_blocked: bool = False
-
-
-@dataclass
-class Sensors:
-    """What the robot's sensors give each tick (physical joint order, see ``plant.JOINTS``)."""
-
-    q: np.ndarray  # joint angles [rad]
-    qd: np.ndarray  # joint velocities [rad/s]
-    touch: np.ndarray  # normal forces at L toe, L heel, R toe, R heel [N]
 
 
 class _Refs:
@@ -368,15 +359,10 @@ class Walker:
         if self._tick % INCL_EVERY == 0:
             # the torque applied last tick and the acceleration it produced, from the encoders
             # (the commanded q̈ instead left a 0.1° bias: the DOB tracks it only approximately)
-            perm = PERM[self.support]
-            tau, qd_prev, inv_dt = self.dob.tau, self.dob.qd_prev, 1.0 / self.dob.dt
-            for i in range(6):
-                k = perm[i]
-                self._tau_chain[i] = SIGN[i] * tau[k]
-                self._qdd_meas[i] = SIGN[i] * (self._qd[k] - qd_prev[k]) * inv_dt
-            m = self.model
-            err, scale = swing_gravity_error(kin.pts, kin.th, kin.thd, self._qdd_meas,
-                                             self._tau_chain, m.masses, m.lengths, m.armature)
+            dob, m = self.dob, self.model
+            err, scale = swing_gravity_error(kin.buf, self.support, PERM, SIGN, dob.tau,
+                                             self._qd, dob.qd_prev, dob.dt, m.vec, m.armature,
+                                             self._tau_chain, self._qdd_meas)
             if abs(scale - 1.0) < INCL_SCALE_TOL:
                 self._incl_buf[self._incl_k] = err
                 self._incl_k = (self._incl_k + 1) % self._incl_n
