@@ -230,6 +230,7 @@ def main(argv=None) -> int:
         writer.writerow([row[k] if k != "success_ci95" else "" for k in RESULT_KEYS]
                         + row["success_ci95"])
     atomic_write_text(out / "results.csv", buf.getvalue())
+    atomic_write_text(out / "results.md", markdown_table(rows))
     table = Table(title=f"{len(per_episode)} episodes, seed {args.seed}")
     for col in ("policy", "set", "n", "success [95% CI]", "distance [m]", "slope err [deg]",
                 "COG RMS [cm]", "torso RMS [deg]", "energy [J]"):
@@ -248,6 +249,25 @@ def main(argv=None) -> int:
             console.print(f"wrote {path}")
     console.print(f"wrote {out / 'results.json'}, {out / 'results.csv'}, {out / 'episodes.json'}")
     return 0
+
+
+def markdown_table(rows: list[dict]) -> str:
+    """The results as a Markdown table (means with 95% half-widths)."""
+    def pm(r, key, scale=1.0, fmt="{:.2f}"):
+        half = r.get(f"{key}_ci95")
+        v = fmt.format(scale * r[key])
+        return v if half is None or not np.isfinite(half) else f"{v} ± {fmt.format(scale * half)}"
+
+    lines = ["| slope set | policy | n | success [95% CI] | distance [m] | slope error [deg] | "
+             "COG RMS [cm] | torso RMS [deg] | energy [J] |",
+             "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in sorted(rows, key=lambda r: r["slope_set"]):
+        lo, hi = r["success_ci95"]
+        lines.append(f"| {r['slope_set']} | {r['policy']} | {r['episodes']} | "
+                     f"{r['success_rate']:.2f} [{lo:.2f}, {hi:.2f}] | {pm(r, 'distance_m')} | "
+                     f"{pm(r, 'slope_error_deg')} | {pm(r, 'cog_rms_m', 100)} | "
+                     f"{pm(r, 'torso_rms_deg')} | {pm(r, 'energy_j', 1, '{:.0f}')} |")
+    return "\n".join(lines) + "\n"
 
 
 def _write_video(path: pathlib.Path, frames) -> None:
