@@ -35,14 +35,13 @@ def env_rate(n: int) -> tuple[float, float]:
     zero = np.zeros(6, np.float32)
     for _ in range(20):
         env.step(zero)
-    t_sim0 = env.unwrapped.sim.plant.time
     t0 = time.perf_counter()
     for _ in range(n):
         _, _, term, trunc, _ = env.step(zero)
         if term or trunc:
             env.reset(seed=0)
     wall = time.perf_counter() - t0
-    return n / wall, (env.unwrapped.sim.plant.time - t_sim0) / wall
+    return n / wall, n * env.unwrapped.decision_period_s / wall  # resets restart the clock
 
 
 def tick_rate(n_ticks: int) -> float:
