@@ -19,7 +19,6 @@ touch forces) and ground truth for scoring (``truth``); the controller sees only
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -151,15 +150,6 @@ def build_xml(params: Params, payload_kg: float = 0.0) -> str:
   </sensor>
 </mujoco>
 """
-
-
-@dataclass
-class Truth:
-    """Ground truth the plant can report (scoring and ``info`` only)."""
-
-    hip_x_m: float
-    hip_z_m: float
-    torso_pitch_rad: float  # torso lean from vertical, positive backwards
 
 
 def standing_posture(params: Params, rear_m: float) -> tuple[np.ndarray, float, float]:
@@ -294,10 +284,6 @@ class Plant:
     def sole_point(self, side: str) -> tuple[float, float]:
         p = self.data.site_xpos[self.sole_site[side]]
         return float(p[0]), float(p[2])
-
-    def truth(self) -> Truth:
-        qp = self.data.qpos
-        return Truth(float(qp[0]), float(qp[1]), float(qp[2]))
 
     def non_foot_ground_contact(self) -> bool:
         """True when any robot geom other than a sole touches the ground."""
