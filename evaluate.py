@@ -103,12 +103,24 @@ class SB3Policy:
                 raise PolicyError(f"{stats_path}: statistics for observations of shape "
                                   f"{mean.shape}, BipedSlope-v0 gives ({OBS_SIZE},)")
         self.name = f"ppo:{model_path.parent.name}/{model_path.stem}"
+        self.offset = None  # a residual policy's fixed action (train.py --action-offset)
+        off = model_path.parent / "action_offset.json"
+        if off.exists():
+            try:
+                self.offset = np.asarray(json.loads(off.read_text())["action"], np.float32)
+            except (json.JSONDecodeError, KeyError, TypeError) as e:
+                raise PolicyError(f"{off}: corrupted action offset: {e}") from None
+            if self.offset.shape != (6,):
+                raise PolicyError(f"{off}: the offset must hold 6 numbers")
 
     def normalize_obs(self, obs):
         return obs if self.vecnormalize is None else self.vecnormalize.normalize_obs(obs)
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
-        return self.model.predict(observation, state, episode_start, deterministic)
+        action, state = self.model.predict(observation, state, episode_start, deterministic)
+        if self.offset is not None:
+            action = np.clip(self.offset + action, -1.0, 1.0)
+        return action, state
 
 
 @functools.lru_cache(maxsize=8)

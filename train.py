@@ -65,6 +65,10 @@ def parse_args(argv=None) -> argparse.Namespace:
                     help="episodes per evaluation (default: %(default)s)")
     ap.add_argument("--checkpoint-freq", type=int, default=20_000,
                     help="checkpoint every this many total env steps (default: %(default)s)")
+    ap.add_argument("--action-offset", default=None, metavar="CONSTANT_JSON",
+                    help="train a residual around a fixed action (a file written by "
+                         "agents/constant.py); saved as action_offset.json beside the model, "
+                         "which evaluate.py applies")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = ap.parse_args(argv)
     for name in ("timesteps", "n_envs", "eval_freq", "eval_episodes", "checkpoint_freq"):
@@ -108,9 +112,18 @@ def main(argv=None) -> int:
               file=sys.stderr)
         return 2
     out.mkdir(parents=True, exist_ok=True)
-    venv = make_vec_env(cfg["env_kwargs"], n_envs, args.seed, normalize=None)
+    offset = None
+    if args.action_offset:
+        from agents.constant import ConstantPolicy
+
+        offset = ConstantPolicy.load(args.action_offset).action.tolist()
+        atomic_write_text(out / "action_offset.json", json.dumps(
+            {"action": offset, "source": str(args.action_offset)}, indent=2))
+    venv = make_vec_env(cfg["env_kwargs"], n_envs, args.seed, normalize=None,
+                        action_offset=offset)
     eval_kwargs = {**cfg["env_kwargs"], "slope_set": args.eval_set}
-    eval_env = make_vec_env(eval_kwargs, 1, args.seed + 10_000, normalize=None)
+    eval_env = make_vec_env(eval_kwargs, 1, args.seed + 10_000, normalize=None,
+                            action_offset=offset)
     if args.resume:
         save = _latest_save(out)
         if save is None:

@@ -70,14 +70,17 @@ def load_config(path: str | pathlib.Path = DEFAULT_CONFIG, env_id: str = ENV_ID)
 
 
 def make_vec_env(env_kwargs: dict, n_envs: int, seed: int, normalize: dict | None = None,
-                 training: bool = True):
-    """Vectorized, monitored (and normalized) BipedSlope-v0 envs, each seeded ``seed + i``."""
+                 training: bool = True, action_offset=None):
+    """Vectorized, monitored (and normalized) BipedSlope-v0 envs, each seeded ``seed + i``;
+    with ``action_offset``, the policy acts as a residual around that fixed action."""
     from stable_baselines3.common.env_util import make_vec_env as sb3_make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
     cls = SubprocVecEnv if n_envs > 1 else DummyVecEnv
+    wrap = {} if action_offset is None else {
+        "wrapper_class": offset_wrapper_class(), "wrapper_kwargs": {"offset": list(action_offset)}}
     venv = sb3_make_vec_env(QUALIFIED_ID, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs,
-                            vec_env_cls=cls)
+                            vec_env_cls=cls, **wrap)
     if normalize is not None:
         venv = VecNormalize(venv, training=training, **normalize)
         if not training:
@@ -126,3 +129,20 @@ def atomic_checkpoint_callback(*args, **kwargs):
             return True
 
     return AtomicCheckpointCallback(*args, **kwargs)
+
+
+def offset_wrapper_class():
+    """A Gymnasium ActionWrapper: the policy's action is a residual around a fixed action c,
+    ``a_env = clip(c + a, -1, 1)`` (e.g. the best constant gains, agents/constant.py)."""
+    import gymnasium as gym
+    import numpy as np
+
+    class OffsetAction(gym.ActionWrapper):
+        def __init__(self, env, offset):
+            super().__init__(env)
+            self.offset = np.asarray(offset, dtype=np.float32)
+
+        def action(self, action):
+            return np.clip(self.offset + np.asarray(action, dtype=np.float32), -1.0, 1.0)
+
+    return OffsetAction
