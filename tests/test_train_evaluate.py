@@ -99,3 +99,19 @@ def test_rl_zoo_starts_training_from_our_yaml(tiny_config, tmp_path):
     res = subprocess.run(cmd, capture_output=True, text=True, timeout=600, cwd=ROOT)
     assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
     assert list(tmp_path.rglob("BipedSlope-v0.zip"))
+
+
+def test_residual_around_a_constant_is_saved_and_applied(tiny_config, tmp_path):
+    const = tmp_path / "c.json"
+    const.write_text(json.dumps({"action": [0.5, -0.5, 0, 0, 0.25, 0]}))
+    out = tmp_path / "run"
+    assert train.main(["--timesteps", "64", "--n-envs", "1", "--out", str(out), "--config",
+                       str(tiny_config), "--action-offset", str(const), "--eval-freq", "64",
+                       "--eval-episodes", "1", "--no-progress"]) == 0
+    policy = evaluate.SB3Policy(str(out))
+    assert policy.offset.tolist() == [0.5, -0.5, 0, 0, 0.25, 0]
+    import numpy as np
+
+    a, _ = policy.predict(np.zeros(35, np.float32))
+    # a fresh policy's mean is near zero, so its action is near the constant
+    assert np.max(np.abs(a - policy.offset)) < 0.1
