@@ -59,7 +59,8 @@ def dob_step(qdd_cmd, qd, state, Jn, scal):
 
 
 class DisturbanceObserver:
-    """State of the six observers; ``step`` returns the torques to apply (physical order)."""
+    """State of the six observers (``dob_step`` advances it; the walker calls it through
+    ``command.joint_command``, which writes the torques to ``tau``, physical order)."""
 
     def __init__(self, cutoff_rad_s: float, dt_s: float, limits_nm: np.ndarray) -> None:
         self.state = np.zeros((4, 6))
@@ -89,7 +90,3 @@ class DisturbanceObserver:
 
     def set_cutoff(self, cutoff_rad_s: float) -> None:
         self.scal[ALPHA] = cutoff_rad_s * self.dt / (1.0 + cutoff_rad_s * self.dt)
-
-    def step(self, qdd_cmd: np.ndarray, qd: np.ndarray, Jn: np.ndarray) -> np.ndarray:
-        dob_step(qdd_cmd, qd, self.state, Jn, self.scal)
-        return self.tau

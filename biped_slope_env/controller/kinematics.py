@@ -44,7 +44,6 @@ __all__ = ["ChainModel", "ChainState", "chain_kinematics", "kin_views", "PERM", 
            "N_POINTS"]
 
 N_POINTS = 8
-TIP_LINKS = (0, 1, 2, 4, 5, 6)  # links on the path from the base to the swing sole
 
 # PERM[s][i]: physical joint index feeding chain joint q_{i+1} when leg s (0 left, 1 right)
 # supports; physical order is (L hip, L knee, L ankle, R hip, R knee, R ankle).

@@ -132,7 +132,6 @@ class Walker:
         r = params.robot
         lim = np.array(r.torque_limits_nm * 2)
         self.dob = DisturbanceObserver(params.gains.dob_cutoff_rad_s, params.sim.dt_s, lim)
-        self.dob_inertia_scale = dob_inertia_scale
         self.touch_threshold = r.touch_threshold_n
         # scratch of the compiled command: ẍ_cmd, ψ, q̈ (chain), q̈ (physical), J_n
         self._scratch = np.zeros((5, 6))
