@@ -3,6 +3,8 @@
     python benchmarks/bench_tick.py [--ticks 20000] [--repeats 5] [--segments 1 4 7]
 
 - ``mj_step``: MuJoCo's C loop (``mj_step(m, d, nstep)``) on the walking robot's model;
+- ``physics replay``: one ``mj_step`` per tick from Python, replaying a real walk's torques
+  from the same state (the physics' cost while walking: its contact set changes);
 - ``controller``: ``Walker.step`` alone, on sensor readings of a real walk;
 - ``full tick``: sensors -> controller -> torques -> ``mj_step`` (``Simulation.tick``);
 - ticks/s of the full tick against the number of terrain segments (must stay flat).
@@ -37,6 +39,21 @@ def bare_mj_step(n: int) -> float:
     d.ctrl[:] = sim.walker.dob.tau  # hold the last torques (the robot keeps standing briefly)
     t0 = time.perf_counter()
     mujoco.mj_step(m, d, n)
+    return n / (time.perf_counter() - t0)
+
+
+def physics_replay(n: int) -> float:
+    sim = _walking_sim()
+    m, d = sim.plant.model, sim.plant.data
+    start = mujoco.MjData(m)
+    mujoco.mj_copyData(start, m, d)
+    taus = np.array([sim.tick().copy() for _ in range(n)])
+    mujoco.mj_copyData(d, m, start)
+    ctrl, step = d.ctrl, sim.plant.advance
+    t0 = time.perf_counter()
+    for tau in taus:
+        ctrl[:] = tau
+        step()
     return n / (time.perf_counter() - t0)
 
 
@@ -80,12 +97,13 @@ def main() -> None:
     args = ap.parse_args()
     n, r = args.ticks, args.repeats
     bare = median_rate(bare_mj_step, r, n)
+    replay = median_rate(physics_replay, r, n)
     ctrl = median_rate(controller_only, r, n)
     full = median_rate(full_tick, r, n)
     dt = DEFAULT_PARAMS.sim.dt_s
     print(f"{'measurement':<28}{'ticks/s':>12}{'us/tick':>10}{'x bare':>9}{'x real time':>13}")
-    for name, rate in (("bare mj_step (C loop)", bare), ("controller alone", ctrl),
-                       ("full tick (ctrl + physics)", full)):
+    for name, rate in (("bare mj_step (C loop)", bare), ("physics replay (walking)", replay),
+                       ("controller alone", ctrl), ("full tick (ctrl + physics)", full)):
         print(f"{name:<28}{rate:>12,.0f}{1e6 / rate:>10.1f}{rate / bare:>9.2f}{rate * dt:>13.1f}")
     print("\nfull tick against terrain segments (must stay flat):")
     rng = np.random.default_rng(0)

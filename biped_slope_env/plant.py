@@ -18,6 +18,7 @@ touch forces) and ground truth for scoring (``truth``); the controller sees only
 
 from __future__ import annotations
 
+import functools
 import math
 
 import mujoco
@@ -207,7 +208,9 @@ class Plant:
         self.qd = sd[6:12]  # joint velocities [rad/s]
         self.touch = sd[12:16]  # normal forces at L toe, L heel, R toe, R heel [N]
         self._warnings = self.data.warning.number  # a live view of MuJoCo's warning counters
-        self._ctrl = self.data.ctrl
+        self.ctrl = self.data.ctrl  # the motors' torque inputs (physical order) [N·m]
+        # one physics step with the torques already in ``ctrl`` (a C-level call, no wrapper)
+        self.advance = functools.partial(mujoco.mj_step, self.model, self.data)
         self._robot_geom_mask = np.zeros(m.ngeom, dtype=bool)  # robot geoms other than soles
         self._robot_geom_mask[sorted(self.robot_geoms - self.foot_geoms)] = True
         self._payload_id = m.body("payload").id
@@ -273,7 +276,7 @@ class Plant:
 
     def step(self, tau: np.ndarray, nstep: int = 1) -> None:
         """Apply joint torques (physical order, N·m) and advance ``nstep`` physics steps."""
-        np.copyto(self._ctrl, tau)
+        np.copyto(self.ctrl, tau)
         mujoco.mj_step(self.model, self.data, nstep)
 
     @property

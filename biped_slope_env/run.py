@@ -110,11 +110,12 @@ class Simulation:
         """One control tick: sensors -> controller -> torques -> one physics step."""
         p = self.plant
         t = self.time
+        # the controller writes its torques straight into the motors' inputs
         if self._rng is None:
-            tau = self.walker.step(t, p.q, p.qd, p.touch)
+            tau = self.walker.step(t, p.q, p.qd, p.touch, p.ctrl)
         else:
-            tau = self.walker.step(t, *self._noisy_sensors())
-        p.step(tau)
+            tau = self.walker.step(t, *self._noisy_sensors(), p.ctrl)
+        p.advance()
         self.time = t + self._dt  # what mj_step did to data.time (reading it costs ~1 µs)
         return tau
 
@@ -228,7 +229,7 @@ def _record(log: EpisodeLog, sim: Simulation, tau: np.ndarray) -> None:
     log.cog_target.append((w.sx_d, w.sy_d))
     log.tip.append(k.pts[7].copy())
     moving = w.phase in (Phase.SWING, Phase.ARC)
-    log.tip_ref.append(w._ref.x[:2].copy() if moving else (np.nan, np.nan))
+    log.tip_ref.append(w.tip_reference[0, :2].copy() if moving else (np.nan, np.nan))
     log.torso_deg.append(math.degrees(k.th[3]) - 90.0)
     log.phase.append(int(w.phase))
     log.support.append(w.support)

@@ -62,9 +62,12 @@ class DisturbanceObserver:
     """State of the six observers (``dob_step`` advances it; the walker calls it through
     ``command.joint_command``, which writes the torques to ``tau``, physical order)."""
 
-    def __init__(self, cutoff_rad_s: float, dt_s: float, limits_nm: np.ndarray) -> None:
-        self.state = np.zeros((4, 6))
-        self.scal = np.array([0.0, dt_s, 0.0])
+    def __init__(self, cutoff_rad_s: float, dt_s: float, limits_nm: np.ndarray,
+                 state: np.ndarray | None = None, scal: np.ndarray | None = None) -> None:
+        # ``state`` (4 × 6) and ``scal`` (3) may be views into a larger workspace (gait.py)
+        self.state = np.zeros((4, 6)) if state is None else state
+        self.scal = np.zeros(3) if scal is None else scal
+        self.scal[:] = (0.0, dt_s, 0.0)
         self.qd_prev = self.state[QD_PREV]  # encoder velocities of last tick [rad/s]
         self.limits = self.state[LIMIT]  # torque limits [N·m]
         self.tau_hat = self.state[TAU_HAT]  # disturbance estimate [N·m]

@@ -41,7 +41,7 @@ from numba import njit
 from ..params import RobotParams
 
 __all__ = ["ChainModel", "ChainState", "chain_kinematics", "kin_views", "PERM", "SIGN",
-           "N_POINTS"]
+           "N_POINTS", "KIN_SIZE"]
 
 N_POINTS = 8
 
@@ -53,6 +53,7 @@ SIGN = np.array([-1.0, -1.0, -1.0, 1.0, 1.0, 1.0])
 # layout of ChainState.buf (one array, so a compiled call takes it as one argument)
 _Q, _QD, _PTS, _TH, _THD, _JT, _DJDQ, _COG, _JC, _MDIAG, _TIPV, _SIZE = (
     0, 6, 12, 28, 35, 42, 60, 63, 65, 77, 83, 85)
+KIN_SIZE = _SIZE  # length of a ChainState buffer
 # layout of ChainModel.vec: link lengths (7), point masses (8), distal masses (7), total (1)
 _LEN, _MASS, _DIST, _TOTAL = 0, 7, 15, 22
 
@@ -87,10 +88,13 @@ class ChainModel:
 
 
 class ChainState:
-    """Preallocated outputs of ``chain_kinematics`` (one instance, reused every tick)."""
+    """Preallocated outputs of ``chain_kinematics`` (one instance, reused every tick).
 
-    def __init__(self) -> None:
-        self.buf = np.zeros(_SIZE)
+    ``buf`` may be a view into a larger workspace (``gait.py``); by default it is its own.
+    """
+
+    def __init__(self, buf: np.ndarray | None = None) -> None:
+        self.buf = np.zeros(_SIZE) if buf is None else buf
         (self.q,  # chain joint angles q1..q6 [rad]
          self.qd,  # chain joint velocities [rad/s]
          self.pts,  # point positions in the support frame (8 × 2) [m]

@@ -21,53 +21,59 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["Arc", "slope_from_foot_angle"]
+from numba import njit
+
+__all__ = ["ARC_SIZE", "arc_start", "arc_stop", "arc_reference", "slope_from_foot_angle"]
+
+# layout of an arc's state (one float64 array of ARC_SIZE, in the gait state machine's workspace)
+SIGN, CX, CY, RADIUS, PHI0, TH6_0, T0, OMEGA, T_STOP, ARC_SIZE = range(10)
 
 
-class Arc:
-    """The arched reference about a touching toe (sign=+1) or heel (sign=-1)."""
-
-    __slots__ = ("sign", "cx", "cy", "radius", "phi0", "th6_0", "t0", "omega", "t_stop")
-
-    def __init__(self, sign: int, tip_x: float, tip_y: float, th6: float, t0: float,
-                 toe_m: float, heel_m: float, omega: float) -> None:
-        self.sign = sign
-        self.phi0 = th6 + 0.5 * math.pi  # sole's forward direction at contact
-        self.radius = toe_m if sign > 0 else heel_m
-        c, s = math.cos(self.phi0), math.sin(self.phi0)
-        # pivot: toe ahead of the sole point, heel behind it
-        self.cx = tip_x + sign * self.radius * c
-        self.cy = tip_y + sign * self.radius * s
-        self.th6_0 = th6
-        self.t0 = t0
-        self.omega = omega
-        self.t_stop = math.inf  # Case 2 begins (heel/toe strike, or the rotation is blocked)
-
-    def stop(self, t: float) -> None:
-        if t < self.t_stop:
-            self.t_stop = t
-
-    def reference(self, t: float):
-        """(x, y, θ6, xd, yd, θ6d, xdd, ydd, θ6dd) of Eq. 13-18 at time t."""
-        w = self.sign * self.omega
-        te = min(t, self.t_stop) - self.t0
-        if t >= self.t_stop:
-            w_now = 0.0
-        else:
-            w_now = w
-        phi = self.phi0 + w * te
-        c, s = math.cos(phi), math.sin(phi)
-        r = self.sign * self.radius
-        # x = C - r (cos φ, sin φ)
-        x = self.cx - r * c
-        y = self.cy - r * s
-        xd = r * s * w_now
-        yd = -r * c * w_now
-        xdd = r * c * w_now * w_now
-        ydd = r * s * w_now * w_now
-        return x, y, self.th6_0 + w * te, xd, yd, w_now, xdd, ydd, 0.0
+@njit(cache=True)
+def arc_start(arc, sign, tip_x, tip_y, th6, t0, toe_m, heel_m, omega):
+    """Begin the arched reference about a touching toe (``sign`` = +1) or heel (-1)."""
+    arc[SIGN] = sign
+    arc[PHI0] = th6 + 0.5 * math.pi  # sole's forward direction at contact
+    arc[RADIUS] = toe_m if sign > 0 else heel_m
+    c, s = math.cos(arc[PHI0]), math.sin(arc[PHI0])
+    # pivot: toe ahead of the sole point, heel behind it
+    arc[CX] = tip_x + sign * arc[RADIUS] * c
+    arc[CY] = tip_y + sign * arc[RADIUS] * s
+    arc[TH6_0] = th6
+    arc[T0] = t0
+    arc[OMEGA] = omega
+    arc[T_STOP] = math.inf  # Case 2 begins (heel/toe strike, or the rotation is blocked)
 
 
-def slope_from_foot_angle(th6: float) -> float:
+@njit(cache=True)
+def arc_stop(arc, t):
+    """Case 2 from ``t`` on: hold the pose reached."""
+    if t < arc[T_STOP]:
+        arc[T_STOP] = t
+
+
+@njit(cache=True)
+def arc_reference(arc, t):
+    """(x, y, θ6, xd, yd, θ6d, xdd, ydd, θ6dd) of Eq. 13-18 at time t."""
+    sign = arc[SIGN]
+    w = sign * arc[OMEGA]
+    t_stop = arc[T_STOP]
+    te = min(t, t_stop) - arc[T0]
+    w_now = 0.0 if t >= t_stop else w
+    phi = arc[PHI0] + w * te
+    c, s = math.cos(phi), math.sin(phi)
+    r = sign * arc[RADIUS]
+    # x = C - r (cos φ, sin φ)
+    x = arc[CX] - r * c
+    y = arc[CY] - r * s
+    xd = r * s * w_now
+    yd = -r * c * w_now
+    xdd = r * c * w_now * w_now
+    ydd = r * s * w_now * w_now
+    return x, y, arc[TH6_0] + w * te, xd, yd, w_now, xdd, ydd, 0.0
+
+
+@njit(cache=True)
+def slope_from_foot_angle(th6):
     """Eq. 19: the ground's inclination [rad] from the swing foot link's absolute angle."""
     return th6 + 0.5 * math.pi
