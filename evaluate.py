@@ -14,6 +14,10 @@ Loading an SB3 model unpickles it and runs its code: load only files you trust.
 Ground (``--slope-set`` and ``--terrain``, repeatable; default: paper): named sets
 (flat, paper, uphill, downhill, mixed, steep, test, val, train, hard) or a custom ground
 "x_start:angle_deg,..." e.g. "0.3:9.5,1.1:-4". Every policy runs the same seeded episodes.
+Each episode draws its own nuisances (the slopes' start and angle jittered by up to 2 cm and
+0.5 deg, sensor noise, friction 0.8-1.2; biped_slope_env.benchmark.PERTURBATION), so that
+repeated episodes are independent and the confidence intervals hold; --exact walks the grounds
+as given (the paper's own case: --slope-set paper --exact).
 
 Per policy and set: success rate (walked the course without falling) with a 95% Wilson interval,
 distance, mean absolute slope-estimate error, COG and torso RMS, energy, and the gains used,
@@ -39,7 +43,7 @@ import numpy as np
 
 from agents.baseline import BaselinePolicy
 from agents.constant import ConstantPolicy
-from biped_slope_env.benchmark import EpisodeSpec, aggregate, run_policy_episode, suite
+from biped_slope_env.benchmark import EpisodeSpec, aggregate, perturbed, run_policy_episode, suite
 from biped_slope_env.fileio import atomic_write_text
 from biped_slope_env.terrain import parse_terrain
 
@@ -158,8 +162,12 @@ def parse_args(argv=None):
     ap.add_argument("--terrain", action="append", default=None,
                     help='a custom ground "x_start:angle_deg,..." (repeatable)')
     ap.add_argument("--episodes", type=int, default=None,
-                    help="episodes per slope set (default: 1 for paper, flat and custom "
-                         "grounds, else 12)")
+                    help="episodes per slope set (default: 12; 1 for paper, flat and custom "
+                         "grounds with --exact)")
+    ap.add_argument("--exact", action="store_true",
+                    help="walk the named terrains exactly, without the per-episode nuisances "
+                         "(terrain jitter, sensor noise, friction; benchmark.PERTURBATION) that "
+                         "make repeated episodes independent draws")
     ap.add_argument("--seed", type=int, default=0, help="seed of the episodes (default: 0)")
     ap.add_argument("--out", default="results", help="output folder (default: %(default)s)")
     ap.add_argument("--workers", type=int, default=1, help="parallel processes (default: 1)")
@@ -177,15 +185,18 @@ def parse_args(argv=None):
 def build_sets(args) -> list[tuple[str, list[EpisodeSpec]]]:
     sets = []
     names = args.slope_set or ([] if args.terrain else ["paper"])
+    single = args.exact  # exact grounds repeat identically: one episode says it all
     for name in names:
-        n = args.episodes or (1 if name in ("paper", "flat") else 12)
-        sets.append((name, suite(name, n, args.seed)))
+        n = args.episodes or (1 if single and name in ("paper", "flat") else 12)
+        sets.append((name, suite(name, n, args.seed, perturb=not args.exact)))
     for text in args.terrain or []:
         terrain = parse_terrain(text)
-        n = args.episodes or 1
+        n = args.episodes or (1 if single else 12)
         rng = np.random.default_rng(args.seed)
-        sets.append((f"terrain:{text}", [EpisodeSpec(terrain, {}, int(s), text)
-                                         for s in rng.integers(0, 2**31 - 1, n)]))
+        specs = [EpisodeSpec(terrain, {}, int(s), text) for s in rng.integers(0, 2**31 - 1, n)]
+        if not args.exact:
+            specs = [perturbed(spec, rng) for spec in specs]
+        sets.append((f"terrain:{text}", specs))
     return sets
 
 

@@ -8,6 +8,14 @@ Suites: the terrain sets of ``terrain.SLOPE_SETS`` and the seeded random ``test`
 paper's conditions; ``train`` (the training distribution, conditions included); and ``hard``,
 which mixes the conditions where the hand-tuned gains struggle (fast gaits, a payload, a steep
 slope).
+
+Perturbed episodes (the default): a fixed terrain walked without noise gives the same episode
+for every seed, so twelve "episodes" of a four-terrain set are four results counted three times
+and a confidence interval over them means nothing (the first benchmark of issue 4 made exactly
+that mistake). Each episode of a named suite therefore draws its own nuisances (``PERTURBATION``):
+the slopes' start and angle jittered, encoder and touch-sensor noise, and the friction. Episodes
+are then independent draws around the named terrains, and the intervals are honest. ``exact``
+turns this off (the paper's own case, bit for bit).
 """
 
 from __future__ import annotations
@@ -18,10 +26,10 @@ from typing import Any
 
 import numpy as np
 
-from .terrain import SLOPE_SETS, Terrain, sample_terrain, slope_set
+from .terrain import MIN_START_M, SLOPE_SETS, Terrain, sample_terrain, slope_set
 
-__all__ = ["EpisodeSpec", "suite", "SUITE_NAMES", "run_policy_episode", "aggregate",
-           "wilson_interval"]
+__all__ = ["EpisodeSpec", "suite", "perturbed", "PERTURBATION", "SUITE_NAMES",
+           "run_policy_episode", "aggregate", "wilson_interval"]
 
 
 @dataclass(frozen=True)
@@ -31,6 +39,15 @@ class EpisodeSpec:
     seed: int = 0
     label: str = ""
 
+
+# nuisances drawn per episode of a named suite (``suite(..., perturb=True)``)
+PERTURBATION = {
+    "start_jitter_m": 0.02,  # every slope's start moves by up to this, either way [m]
+    "angle_jitter_deg": 0.5,  # every non-flat segment's angle changes by up to this [deg]
+    "encoder_noise_rad": 2e-4,  # encoder noise std [rad] (velocities see it differentiated)
+    "touch_noise_n": 0.5,  # touch-force noise std [N] (the threshold is 2 N)
+    "friction": (0.8, 1.2),  # sliding friction, uniform in this range
+}
 
 _HARD = (
     ("T=1.0 s, flat", [], {"step_period_s": 1.0}),
@@ -44,9 +61,36 @@ _HARD = (
 SUITE_NAMES = (*SLOPE_SETS, "test", "val", "train", "hard")
 
 
-def suite(name: str, episodes: int, seed: int = 0,
-          train_conditions: dict | None = None) -> list[EpisodeSpec]:
-    """``episodes`` seeded specs of a named suite (its terrains taken in turn)."""
+def suite(name: str, episodes: int, seed: int = 0, train_conditions: dict | None = None,
+          perturb: bool = True) -> list[EpisodeSpec]:
+    """``episodes`` seeded specs of a named suite (its terrains taken in turn).
+
+    With ``perturb`` each episode of a named suite (not ``train``, which is random anyway) gets
+    its own draw of ``PERTURBATION``; without it, the terrains and conditions are exact.
+    """
+    specs = _suite(name, episodes, seed, train_conditions)
+    if not perturb or name == "train":
+        return specs
+    rng = np.random.default_rng([seed, 1])  # its own stream: the exact specs stay the same
+    return [perturbed(spec, rng) for spec in specs]
+
+
+def perturbed(spec: EpisodeSpec, rng: np.random.Generator) -> EpisodeSpec:
+    """``spec`` with one draw of ``PERTURBATION`` (terrain jitter, sensor noise, friction)."""
+    p = PERTURBATION
+    segments, x_prev = [], MIN_START_M
+    for x, a in spec.terrain.segments:
+        x = max(x + rng.uniform(-p["start_jitter_m"], p["start_jitter_m"]), x_prev)
+        a = a + rng.uniform(-p["angle_jitter_deg"], p["angle_jitter_deg"]) if a != 0.0 else 0.0
+        segments.append((round(x, 4), round(a, 3)))
+        x_prev = x + 0.01
+    cond = {"encoder_noise_rad": p["encoder_noise_rad"], "touch_noise_n": p["touch_noise_n"],
+            "friction": round(float(rng.uniform(*p["friction"])), 3), **spec.conditions}
+    return EpisodeSpec(Terrain(segments), cond, spec.seed, spec.label)
+
+
+def _suite(name: str, episodes: int, seed: int,
+           train_conditions: dict | None) -> list[EpisodeSpec]:
     if episodes < 1:
         raise ValueError(f"episodes = {episodes}: must be >= 1")
     rng = np.random.default_rng(seed)

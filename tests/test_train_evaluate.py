@@ -55,15 +55,15 @@ def test_a_few_hundred_ppo_steps_save_a_model_that_evaluate_loads(tiny_run, tmp_
     assert list((tiny_run / "checkpoints").glob("ppo_*_steps.zip"))
     out = tmp_path / "res"
     rc = evaluate.main(["--policy", str(tiny_run), "--policy", "baseline", "--slope-set",
-                        "paper", "--out", str(out), "--no-plots"])
+                        "paper", "--episodes", "1", "--out", str(out), "--no-plots"])
     assert rc == 0
     rows = json.loads((out / "results.json").read_text())
     assert [r["policy"] for r in rows] == [evaluate.policy_name(str(tiny_run)), "baseline"]
 
 
 def test_baseline_through_evaluate_is_the_standalone_controller(tmp_path):
-    rc = evaluate.main(["--policy", "baseline", "--slope-set", "paper", "--out", str(tmp_path),
-                        "--no-plots"])
+    rc = evaluate.main(["--policy", "baseline", "--slope-set", "paper", "--exact", "--out",
+                        str(tmp_path), "--no-plots"])
     assert rc == 0
     rows = json.loads((tmp_path / "results.json").read_text())
     # the documented schema
@@ -115,3 +115,26 @@ def test_residual_around_a_constant_is_saved_and_applied(tiny_config, tmp_path):
     a, _ = policy.predict(np.zeros(35, np.float32))
     # a fresh policy's mean is near zero, so its action is near the constant
     assert np.max(np.abs(a - policy.offset)) < 0.1
+
+
+def test_perturbed_episodes_are_independent_draws_and_exact_ones_are_not():
+    from biped_slope_env.benchmark import PERTURBATION, suite
+
+    exact = suite("mixed", 8, seed=0, perturb=False)
+    pert = suite("mixed", 8, seed=0)
+    # exact: episodes 0 and 4 are the same terrain and conditions (a repeat, not a sample)
+    assert exact[0].terrain == exact[4].terrain and exact[0].conditions == exact[4].conditions
+    # perturbed: every episode differs, stays near its named terrain, and is reproducible
+    assert len({(p.terrain, p.conditions["friction"]) for p in pert}) == 8
+    for e, p in zip(exact, pert, strict=True):
+        assert e.seed == p.seed and e.label == p.label
+        for (x0, a0), (x1, a1) in zip(e.terrain.segments, p.terrain.segments, strict=True):
+            assert abs(x1 - x0) <= PERTURBATION["start_jitter_m"] + 1e-9
+            assert abs(a1 - a0) <= PERTURBATION["angle_jitter_deg"] + 1e-9
+            assert (a0 == 0.0) == (a1 == 0.0)
+        lo, hi = PERTURBATION["friction"]
+        assert lo <= p.conditions["friction"] <= hi
+    assert suite("mixed", 8, seed=0) == pert
+    # the hard suite keeps its own conditions under the nuisances
+    hard = suite("hard", 5, seed=0)
+    assert hard[0].conditions["step_period_s"] == 1.0 and "touch_noise_n" in hard[0].conditions
