@@ -15,7 +15,7 @@ Ground (``--slope-set`` and ``--terrain``, repeatable; default: paper): named se
 (flat, paper, uphill, downhill, mixed, steep, test, val, train, hard) or a custom ground
 "x_start:angle_deg,..." e.g. "0.3:9.5,1.1:-4". Every policy runs the same seeded episodes.
 Each episode draws its own nuisances (the slopes' start and angle jittered by up to 2 cm and
-0.5 deg, sensor noise, friction 0.8-1.2; biped_slope_env.benchmark.PERTURBATION), so that
+0.5 deg, friction 0.8-1.2; biped_slope_env.benchmark.PERTURBATION), so that
 repeated episodes are independent and the confidence intervals hold; --exact walks the grounds
 as given (the paper's own case: --slope-set paper --exact).
 
@@ -166,8 +166,8 @@ def parse_args(argv=None):
                          "grounds with --exact)")
     ap.add_argument("--exact", action="store_true",
                     help="walk the named terrains exactly, without the per-episode nuisances "
-                         "(terrain jitter, sensor noise, friction; benchmark.PERTURBATION) that "
-                         "make repeated episodes independent draws")
+                         "(terrain jitter and friction; benchmark.PERTURBATION) that make "
+                         "repeated episodes independent draws")
     ap.add_argument("--seed", type=int, default=0, help="seed of the episodes (default: 0)")
     ap.add_argument("--out", default="results", help="output folder (default: %(default)s)")
     ap.add_argument("--workers", type=int, default=1, help="parallel processes (default: 1)")

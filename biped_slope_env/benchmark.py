@@ -12,10 +12,15 @@ slope).
 Perturbed episodes (the default): a fixed terrain walked without noise gives the same episode
 for every seed, so twelve "episodes" of a four-terrain set are four results counted three times
 and a confidence interval over them means nothing (the first benchmark of issue 4 made exactly
-that mistake). Each episode of a named suite therefore draws its own nuisances (``PERTURBATION``):
-the slopes' start and angle jittered, encoder and touch-sensor noise, and the friction. Episodes
-are then independent draws around the named terrains, and the intervals are honest. ``exact``
-turns this off (the paper's own case, bit for bit).
+that mistake). Each episode of a named suite therefore draws its own physical nuisances
+(``PERTURBATION``): every slope's start and angle jittered, and the friction. Episodes are then
+independent draws around the named terrains, and the intervals are honest. ``exact`` turns this
+off (the paper's own case, bit for bit).
+
+Sensor noise is not among the nuisances: measured on the paper's slope, 0.5 N of touch-force
+noise makes the hand-tuned controller take single-tick spikes for landings (estimates of 16° and
+18° against 7.18°), a limit of the controller (it has no touch debounce) rather than a nuisance
+to average over. The env's ``encoder_noise_rad`` and ``touch_noise_n`` conditions study it.
 """
 
 from __future__ import annotations
@@ -40,12 +45,10 @@ class EpisodeSpec:
     label: str = ""
 
 
-# nuisances drawn per episode of a named suite (``suite(..., perturb=True)``)
+# physical nuisances drawn per episode of a named suite (``suite(..., perturb=True)``)
 PERTURBATION = {
     "start_jitter_m": 0.02,  # every slope's start moves by up to this, either way [m]
     "angle_jitter_deg": 0.5,  # every non-flat segment's angle changes by up to this [deg]
-    "encoder_noise_rad": 2e-4,  # encoder noise std [rad] (velocities see it differentiated)
-    "touch_noise_n": 0.5,  # touch-force noise std [N] (the threshold is 2 N)
     "friction": (0.8, 1.2),  # sliding friction, uniform in this range
 }
 
@@ -76,7 +79,7 @@ def suite(name: str, episodes: int, seed: int = 0, train_conditions: dict | None
 
 
 def perturbed(spec: EpisodeSpec, rng: np.random.Generator) -> EpisodeSpec:
-    """``spec`` with one draw of ``PERTURBATION`` (terrain jitter, sensor noise, friction)."""
+    """``spec`` with one draw of ``PERTURBATION`` (terrain jitter and friction)."""
     p = PERTURBATION
     segments, x_prev = [], MIN_START_M
     for x, a in spec.terrain.segments:
@@ -84,8 +87,7 @@ def perturbed(spec: EpisodeSpec, rng: np.random.Generator) -> EpisodeSpec:
         a = a + rng.uniform(-p["angle_jitter_deg"], p["angle_jitter_deg"]) if a != 0.0 else 0.0
         segments.append((round(x, 4), round(a, 3)))
         x_prev = x + 0.01
-    cond = {"encoder_noise_rad": p["encoder_noise_rad"], "touch_noise_n": p["touch_noise_n"],
-            "friction": round(float(rng.uniform(*p["friction"])), 3), **spec.conditions}
+    cond = {"friction": round(float(rng.uniform(*p["friction"])), 3), **spec.conditions}
     return EpisodeSpec(Terrain(segments), cond, spec.seed, spec.label)
 
 

@@ -137,4 +137,4 @@ def test_perturbed_episodes_are_independent_draws_and_exact_ones_are_not():
     assert suite("mixed", 8, seed=0) == pert
     # the hard suite keeps its own conditions under the nuisances
     hard = suite("hard", 5, seed=0)
-    assert hard[0].conditions["step_period_s"] == 1.0 and "touch_noise_n" in hard[0].conditions
+    assert hard[0].conditions["step_period_s"] == 1.0 and "friction" in hard[0].conditions
