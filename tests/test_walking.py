@@ -23,6 +23,22 @@ def test_paper_case_walks_and_estimates_the_slope(paper_run):
     assert sim.plant.terrain.height(log.truth[-1].landed_x_m) > 0.05
 
 
+# The paper case's per-landing estimates [deg], recorded before issue 5's speed work (the
+# Python state machine). Optimisations must not change behaviour: they are pinned to 1e-6 deg
+# (numba's and CPython's libm may round differently; the compiled state machine matched these
+# to the last bit on this machine).
+PAPER_ESTIMATES_DEG = [1.040421410384983, 3.7560179662347486, 6.588541677930374,
+                       7.162655568741727, 7.13505523440986, 7.10904450841486,
+                       7.0839704512997335, 7.156911130731127, 7.130269533735023,
+                       7.104520403524759]
+
+
+def test_paper_case_estimates_are_unchanged_by_optimisation(paper_run):
+    _, log = paper_run
+    np.testing.assert_allclose([t.estimate_deg for t in log.truth], PAPER_ESTIMATES_DEG,
+                               rtol=0, atol=1e-6)
+
+
 def test_support_foot_does_not_slip_and_torques_stay_in_limits(paper_run):
     _, log = paper_run
     assert max(t.support_slip_m for t in log.truth) < 0.005
