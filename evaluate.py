@@ -72,15 +72,34 @@ def _sb3_paths(path: pathlib.Path) -> tuple[pathlib.Path, pathlib.Path | None]:
     return path, s if s.exists() else None
 
 
+# env settings that belong to the policy (what it observes and how often it acts), taken from
+# the config.yml a train.py run wrote beside the model; the task conditions are the suite's
+POLICY_ENV_KWARGS = ("controller_obs", "decision_period_s", "gain_ratio")
+
+
+def _policy_env_kwargs(folder: pathlib.Path) -> dict:
+    cfg = folder / "config.yml"
+    if not cfg.exists():
+        return {}
+    import yaml
+
+    try:
+        env_kwargs = (yaml.safe_load(cfg.read_text()) or {}).get("config", {}).get(
+            "env_kwargs", {}) or {}
+    except (yaml.YAMLError, AttributeError) as e:
+        raise PolicyError(f"{cfg}: corrupted run config: {e}") from None
+    return {k: env_kwargs[k] for k in POLICY_ENV_KWARGS if k in env_kwargs}
+
+
 class SB3Policy:
     """A saved PPO model with the observation normalization it was trained with."""
 
     def __init__(self, path: str) -> None:
         from stable_baselines3 import PPO
 
-        from biped_slope_env.env import OBS_SIZE
-
         model_path, stats_path = _sb3_paths(pathlib.Path(path))
+        self.env_kwargs = _policy_env_kwargs(model_path.parent)
+        n_obs = 42 if self.env_kwargs.get("controller_obs") else 35
         if not zipfile.is_zipfile(model_path):
             raise PolicyError(f"{model_path}: corrupted or not an SB3 model (not a zip archive)")
         try:
@@ -88,9 +107,9 @@ class SB3Policy:
         except Exception as e:  # noqa: BLE001  (any unpickling failure means a bad file)
             raise PolicyError(f"{model_path}: cannot be loaded as an SB3 PPO model: {e}") from None
         shape = self.model.observation_space.shape
-        if shape != (OBS_SIZE,):
+        if shape != (n_obs,):
             raise PolicyError(f"{model_path}: the model expects observations of shape {shape}, "
-                              f"BipedSlope-v0 gives ({OBS_SIZE},): trained on another env or "
+                              f"BipedSlope-v0 gives ({n_obs},): trained on another env or "
                               "version")
         if self.model.action_space.shape != (6,):
             raise PolicyError(f"{model_path}: the model's actions have shape "
@@ -103,9 +122,9 @@ class SB3Policy:
                 mean = self.vecnormalize.obs_rms.mean
             except Exception as e:  # noqa: BLE001
                 raise PolicyError(f"{stats_path}: corrupted VecNormalize statistics: {e}") from None
-            if mean.shape != (OBS_SIZE,):
+            if mean.shape != (n_obs,):
                 raise PolicyError(f"{stats_path}: statistics for observations of shape "
-                                  f"{mean.shape}, BipedSlope-v0 gives ({OBS_SIZE},)")
+                                  f"{mean.shape}, BipedSlope-v0 gives ({n_obs},)")
         self.name = f"ppo:{model_path.parent.name}/{model_path.stem}"
         self.offset = None  # a residual policy's fixed action (train.py --action-offset)
         off = model_path.parent / "action_offset.json"
@@ -148,7 +167,8 @@ def _job(args):
     spec_str, episode, record, video = args
     policy = load_policy(spec_str)
     norm = getattr(policy, "normalize_obs", None)
-    return run_policy_episode(policy, episode, normalize_obs=norm, record=record, video=video)
+    return run_policy_episode(policy, episode, normalize_obs=norm, record=record, video=video,
+                              env_kwargs=getattr(policy, "env_kwargs", None))
 
 
 def parse_args(argv=None):

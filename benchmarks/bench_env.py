@@ -5,7 +5,8 @@
 - env steps/s and simulated seconds per wall second with the baseline policy (one process),
   against the full control tick measured in the same run (the env's own overhead);
 - SubprocVecEnv throughput with 1 and 2 worker processes;
-- evaluate.py episodes per second with --workers 1 and 2 (paper case).
+- evaluate.py episodes per second with --workers 1 and 2 (paper case);
+- PPO training fps (train.py with agents/ppo.yml and 2 envs, two rollouts of 1024 x 2 steps).
 
 Medians of ``--repeats`` runs. Scaling figures need an otherwise idle machine.
 """
@@ -82,12 +83,27 @@ def evaluate_rate(workers: int, episodes: int) -> float:
         return episodes / (time.perf_counter() - t0)
 
 
+def ppo_rate(timesteps: int) -> float:
+    """PPO training fps (env steps per wall second, updates included) from train.py's summary."""
+    import json
+    import tempfile
+
+    import train
+
+    with tempfile.TemporaryDirectory() as d:
+        train.main(["--timesteps", str(timesteps), "--n-envs", "2", "--seed", "0", "--out", d,
+                    "--eval-freq", str(10 * timesteps), "--checkpoint-freq", str(10 * timesteps),
+                    "--no-progress"])
+        return json.loads((pathlib.Path(d) / "summary.json").read_text())["fps"]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--steps", type=int, default=600, help="env steps per measurement")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--episodes", type=int, default=4, help="evaluate.py episodes")
+    ap.add_argument("--ppo-steps", type=int, default=4096, help="PPO steps for the fps figure")
     args = ap.parse_args()
     med = statistics.median
     r = args.repeats
@@ -105,6 +121,9 @@ def main() -> None:
     e2 = evaluate_rate(2, args.episodes)
     print(f"evaluate.py (paper case): --workers 1 {e1:.3f} episodes/s, --workers 2 "
           f"{e2:.3f} episodes/s ({e2 / e1:.2f}x)")
+    fps = ppo_rate(args.ppo_steps)
+    print(f"PPO (train.py, 2 envs, {args.ppo_steps} steps): {fps:.1f} fps "
+          f"({fps / v2:.2f}x the 2-worker SubprocVecEnv rate)")
 
 
 if __name__ == "__main__":

@@ -20,7 +20,8 @@ from .run import Simulation
 from .terrain import Terrain, sample_terrain
 from .terrain import slope_set as _slope_set
 
-__all__ = ["BipedSlopeEnv", "GAIN_NAMES", "OBSERVATION_STRUCTURE", "REWARD_TERMS", "CONDITIONS"]
+__all__ = ["BipedSlopeEnv", "GAIN_NAMES", "OBSERVATION_STRUCTURE",
+           "CONTROLLER_OBSERVATION_STRUCTURE", "REWARD_TERMS", "CONDITIONS"]
 
 GAIN_NAMES = ("k1", "k2", "k3", "k4", "k5", "omega_ref_rad_s")
 
@@ -40,6 +41,11 @@ OBSERVATION_STRUCTURE = {
     "gains_log_ratio": (29, 6),  # log_r(gain / hand-tuned) of the gains in force (= last action)
 }
 OBS_SIZE = sum(n for _, n in OBSERVATION_STRUCTURE.values())
+# with controller_obs=True: what the controller itself knows beyond that, appended
+CONTROLLER_OBSERVATION_STRUCTURE = {
+    "step_period_s": (OBS_SIZE, 1),  # the controller's own gait period T [s]
+    "dob_disturbance": (OBS_SIZE + 1, 6),  # the DOB's disturbance estimates / torque limits
+}
 
 REWARD_TERMS = ("progress", "alive", "torso", "cog", "energy", "action_rate", "fall")
 DEFAULT_REWARD_WEIGHTS = {
@@ -129,6 +135,11 @@ class BipedSlopeEnv(gym.Env):
     | 28 | swing-foot angle error θ6^d - θ6 | rad |
     | 29-34 | gains in force, log_r(gain / hand-tuned) | |
 
+    With ``controller_obs=True`` (``Box(-inf, inf, (42,))``), two things the controller itself
+    knows are appended (``CONTROLLER_OBSERVATION_STRUCTURE``): its gait period T [s] (35), and
+    its six disturbance observers' estimates τ̂ over the torque limits (36-41, physical order),
+    which carry the load of a payload or a slope.
+
     ## Rewards
     The sum of the terms below (weights in ``reward_weights``), each returned in ``info`` as
     ``reward_<term>``:
@@ -170,11 +181,13 @@ class BipedSlopeEnv(gym.Env):
     | touch_noise_n | 0.0 | touch-force noise std [N]; number or range |
     | dob_inertia_scale | 1.0 | DOB nominal inertia mismatch; number or range |
     | reward_weights | None | overrides of ``DEFAULT_REWARD_WEIGHTS`` |
+    | controller_obs | False | append T and the DOB's estimates to the observation |
     | render_mode | None | "rgb_array" or "human" |
     | width, height | 640, 360 | rendered frame size |
 
     ## Version history
-    - v0: first release.
+    - v0: first release (``controller_obs`` added later, off by default: the layout above is
+      unchanged).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
@@ -184,7 +197,7 @@ class BipedSlopeEnv(gym.Env):
                  time_limit_s: float | None = None, step_period_s=3.0, payload_kg=0.0,
                  friction=1.0, model_mass_scale=1.0, encoder_noise_rad=0.0, touch_noise_n=0.0,
                  dob_inertia_scale=1.0, reward_weights: dict | None = None,
-                 render_mode: str | None = None, width: int = 640, height: int = 360,
+                 controller_obs: bool = False, render_mode: str | None = None, width: int = 640, height: int = 360,
                  params: Params = DEFAULT_PARAMS, **unknown) -> None:
         super().__init__()
         if unknown:
@@ -239,8 +252,12 @@ class BipedSlopeEnv(gym.Env):
             raise ValueError(f"width, height = {width!r}, {height!r}: integers in [16, 4096]")
         self.width, self.height = width, height
 
+        if not isinstance(controller_obs, bool):
+            raise ValueError(f"controller_obs = {controller_obs!r}: must be True or False")
+        self.controller_obs = controller_obs
+        n_obs = OBS_SIZE + (7 if controller_obs else 0)
         self.action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
-        self.observation_space = spaces.Box(-np.inf, np.inf, (OBS_SIZE,), np.float32)
+        self.observation_space = spaces.Box(-np.inf, np.inf, (n_obs,), np.float32)
         g = params.gains
         self._hand = np.array([g.k1, g.k2, g.k3, g.k4, g.k5, g.omega_ref_rad_s])
         self.sim = Simulation(params)
@@ -248,7 +265,7 @@ class BipedSlopeEnv(gym.Env):
         self._viewer = None
         self._episode: dict[str, Any] = {}
         self._action = np.zeros(6)
-        self._obs = np.zeros(OBS_SIZE, dtype=np.float32)
+        self._obs = np.zeros(n_obs, dtype=np.float32)
 
     # --- episode set-up -------------------------------------------------------------------
     def _draw(self, name: str) -> float:
@@ -373,6 +390,9 @@ class BipedSlopeEnv(gym.Env):
         o[22] = w.alpha
         o[23:29] = w.tracking_errors()
         o[29:35] = self._action
+        if self.controller_obs:
+            o[35] = w.params.gait.T_s
+            o[36:42] = w.dob.tau_hat / w.dob.limits
         if not np.all(np.isfinite(o)):
             np.nan_to_num(o, copy=False, nan=0.0, posinf=0.0, neginf=0.0)
         return o.copy()

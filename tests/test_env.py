@@ -162,3 +162,25 @@ def test_rendered_frame_shows_robot_and_ground():
     assert m.geom("ground_0").id in ids or m.geom("ground_1").id in ids
     seg.close()
     env.close()
+
+
+def test_controller_obs_appends_what_the_controller_knows_and_changes_nothing_else():
+    from biped_slope_env.env import CONTROLLER_OBSERVATION_STRUCTURE
+
+    plain = gym.make("BipedSlope-v0", slope_set="paper", step_period_s=2.0)
+    extra = gym.make("BipedSlope-v0", slope_set="paper", step_period_s=2.0, controller_obs=True)
+    assert extra.observation_space.shape == (OBS_SIZE + 7,)
+    assert CONTROLLER_OBSERVATION_STRUCTURE["dob_disturbance"] == (OBS_SIZE + 1, 6)
+    o1, _ = plain.reset(seed=0)
+    o2, _ = extra.reset(seed=0)
+    zero = np.zeros(6, np.float32)
+    for _ in range(15):
+        o1, *_ = plain.step(zero)
+        o2, *_ = extra.step(zero)
+        np.testing.assert_array_equal(o1, o2[:OBS_SIZE])  # the same episode, bit for bit
+    assert o2[OBS_SIZE] == 2.0  # the controller's own gait period T [s]
+    w = extra.unwrapped.sim.walker
+    np.testing.assert_allclose(o2[OBS_SIZE + 1:], w.dob.tau_hat / w.dob.limits, rtol=1e-6)
+    assert np.any(o2[OBS_SIZE + 1:] != 0.0) and np.all(np.abs(o2[OBS_SIZE + 1:]) <= 1.5)
+    with pytest.raises(ValueError, match="controller_obs"):
+        gym.make("BipedSlope-v0", controller_obs="yes")

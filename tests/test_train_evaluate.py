@@ -138,3 +138,19 @@ def test_perturbed_episodes_are_independent_draws_and_exact_ones_are_not():
     # the hard suite keeps its own conditions under the nuisances
     hard = suite("hard", 5, seed=0)
     assert hard[0].conditions["step_period_s"] == 1.0 and "friction" in hard[0].conditions
+
+
+def test_evaluate_gives_a_model_the_observation_it_was_trained_with(tiny_config, tmp_path):
+    raw = yaml.safe_load(tiny_config.read_text())
+    raw["BipedSlope-v0"]["env_kwargs"]["controller_obs"] = True
+    cfg = tmp_path / "obs.yml"
+    cfg.write_text(yaml.safe_dump(raw))
+    out = tmp_path / "run"
+    assert train.main(["--timesteps", "64", "--n-envs", "1", "--out", str(out), "--config",
+                       str(cfg), "--eval-freq", "64", "--eval-episodes", "1",
+                       "--no-progress"]) == 0
+    policy = evaluate.load_policy(str(out))
+    assert policy.env_kwargs == {"controller_obs": True}
+    assert policy.model.observation_space.shape == (42,)
+    assert evaluate.main(["--policy", str(out), "--slope-set", "paper", "--exact", "--out",
+                          str(tmp_path / "res"), "--no-plots"]) == 0
