@@ -43,7 +43,14 @@ import numpy as np
 
 from agents.baseline import BaselinePolicy
 from agents.constant import ConstantPolicy
-from biped_slope_env.benchmark import EpisodeSpec, aggregate, perturbed, run_policy_episode, suite
+from biped_slope_env.benchmark import (
+    EpisodeSpec,
+    aggregate,
+    paired_success,
+    perturbed,
+    run_policy_episode,
+    suite,
+)
 from biped_slope_env.fileio import atomic_write_text
 from biped_slope_env.terrain import parse_terrain
 
@@ -264,6 +271,7 @@ def main(argv=None) -> int:
     for row in rows:
         row["records"] = [e for e in per_episode
                           if e["policy"] == row["policy"] and e["slope_set"] == row["slope_set"]]
+    add_paired(rows)
     atomic_write_text(out / "results.json", json.dumps(rows, indent=2, default=float))
     atomic_write_text(out / "episodes.json", json.dumps(per_episode, indent=2, default=float))
     buf = io.StringIO()
@@ -273,7 +281,7 @@ def main(argv=None) -> int:
         writer.writerow([row[k] if k != "success_ci95" else "" for k in RESULT_KEYS]
                         + row["success_ci95"])
     atomic_write_text(out / "results.csv", buf.getvalue())
-    atomic_write_text(out / "results.md", markdown_table(rows))
+    atomic_write_text(out / "results.md", markdown_table(rows) + "\n" + paired_table(rows))
     table = Table(title=f"{len(per_episode)} episodes, seed {args.seed}")
     for col in ("policy", "set", "n", "success [95% CI]", "distance [m]", "slope err [deg]",
                 "COG RMS [cm]", "torso RMS [deg]", "energy [J]"):
@@ -292,6 +300,33 @@ def main(argv=None) -> int:
             console.print(f"wrote {path}")
     console.print(f"wrote {out / 'results.json'}, {out / 'results.csv'}, {out / 'episodes.json'}")
     return 0
+
+
+def add_paired(rows: list[dict]) -> None:
+    """``paired``: each row's successes against every other policy's on the same episodes."""
+    by_set: dict[str, list[dict]] = {}
+    for r in rows:
+        by_set.setdefault(r["slope_set"], []).append(r)
+    for group in by_set.values():
+        for r in group:
+            r["paired"] = {o["policy"]: paired_success(r["records"], o["records"])
+                           for o in group if o is not r}
+
+
+def paired_table(rows: list[dict]) -> str:
+    """Paired comparisons (exact McNemar) of every policy against the first one given."""
+    if len({r["policy"] for r in rows}) < 2:
+        return ""
+    first = rows[0]["policy"]
+    lines = [f"Paired against {first} (same episodes): episodes won / lost, exact McNemar p",
+             "", "| slope set | policy | won | lost | p |", "|---|---|---:|---:|---:|"]
+    for r in sorted(rows, key=lambda r: r["slope_set"]):
+        if r["policy"] == first:
+            continue
+        c = r["paired"][first]
+        lines.append(f"| {r['slope_set']} | {r['policy']} | {c['wins']} | {c['losses']} | "
+                     f"{c['p_value']:.3f} |")
+    return "\n".join(lines) + "\n"
 
 
 def markdown_table(rows: list[dict]) -> str:

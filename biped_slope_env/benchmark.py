@@ -34,7 +34,7 @@ import numpy as np
 from .terrain import MIN_START_M, SLOPE_SETS, Terrain, sample_terrain, slope_set
 
 __all__ = ["EpisodeSpec", "suite", "perturbed", "PERTURBATION", "SUITE_NAMES",
-           "run_policy_episode", "aggregate", "wilson_interval"]
+           "run_policy_episode", "aggregate", "wilson_interval", "paired_success"]
 
 
 @dataclass(frozen=True)
@@ -205,6 +205,25 @@ def wilson_interval(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
     c = (p + z * z / (2 * n)) / den
     h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
     return (max(0.0, c - h), min(1.0, c + h))
+
+
+def paired_success(records: list[dict], reference: list[dict]) -> dict:
+    """Exact McNemar test of two policies' successes on the same episodes.
+
+    ``wins``: episodes this policy completed and the reference did not; ``losses`` the
+    reverse. Under "neither is better" each discordant episode is a fair coin, so the two-sided
+    p-value is a binomial test of ``wins`` out of ``wins + losses``. Paired, this sees a
+    difference that two overlapping Wilson intervals cannot.
+    """
+    if [r["seed"] for r in records] != [r["seed"] for r in reference]:
+        raise ValueError("paired_success needs the same episodes for both policies")
+    wins = sum(a["success"] and not b["success"] for a, b in zip(records, reference, strict=True))
+    losses = sum(b["success"] and not a["success"]
+                 for a, b in zip(records, reference, strict=True))
+    from scipy import stats
+
+    p = stats.binomtest(wins, wins + losses).pvalue if wins + losses else 1.0
+    return {"wins": int(wins), "losses": int(losses), "p_value": float(p)}
 
 
 def _mean_ci(values) -> tuple[float, float]:

@@ -197,7 +197,8 @@ class BipedSlopeEnv(gym.Env):
                  time_limit_s: float | None = None, step_period_s=3.0, payload_kg=0.0,
                  friction=1.0, model_mass_scale=1.0, encoder_noise_rad=0.0, touch_noise_n=0.0,
                  dob_inertia_scale=1.0, reward_weights: dict | None = None,
-                 controller_obs: bool = False, render_mode: str | None = None, width: int = 640, height: int = 360,
+                 controller_obs: bool = False, render_mode: str | None = None,
+                 width: int = 640, height: int = 360,
                  params: Params = DEFAULT_PARAMS, **unknown) -> None:
         super().__init__()
         if unknown:

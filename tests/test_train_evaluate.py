@@ -154,3 +154,15 @@ def test_evaluate_gives_a_model_the_observation_it_was_trained_with(tiny_config,
     assert policy.model.observation_space.shape == (42,)
     assert evaluate.main(["--policy", str(out), "--slope-set", "paper", "--exact", "--out",
                           str(tmp_path / "res"), "--no-plots"]) == 0
+
+
+def test_paired_comparison_counts_discordant_episodes():
+    from biped_slope_env.benchmark import paired_success
+
+    a = [{"seed": i, "success": s} for i, s in enumerate([1, 1, 1, 1, 1, 1, 1, 0])]
+    b = [{"seed": i, "success": s} for i, s in enumerate([0, 0, 0, 0, 0, 0, 1, 1])]
+    c = paired_success(a, b)
+    assert (c["wins"], c["losses"]) == (6, 1)
+    assert abs(c["p_value"] - 16 / 128) < 1e-12  # 2 * P(X <= 1), X ~ Bin(7, 1/2)
+    with pytest.raises(ValueError, match="same episodes"):
+        paired_success(a, b[::-1])
