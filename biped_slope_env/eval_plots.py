@@ -24,7 +24,7 @@ __all__ = ["write_all", "comparison_chart"]
 def _save(fig, path: pathlib.Path) -> pathlib.Path:
     fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".png")
     os.close(fd)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.12 if fig.legends else 0, 1, 1))
     fig.savefig(tmp, dpi=110)
     plt.close(fig)
     os.chmod(tmp, 0o644)
@@ -35,7 +35,7 @@ def _save(fig, path: pathlib.Path) -> pathlib.Path:
 def comparison_chart(rows: list[dict]):
     policies = list(dict.fromkeys(r["policy"] for r in rows))
     sets = list(dict.fromkeys(r["slope_set"] for r in rows))
-    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.4))
     width = 0.8 / len(policies)
     x = np.arange(len(sets))
     for k, p in enumerate(policies):
@@ -55,7 +55,10 @@ def comparison_chart(rows: list[dict]):
         ax.set_title(title)
         ax.grid(axis="y", alpha=0.3)
     axes[0].set_ylim(0, 1.05)
-    axes[0].legend(fontsize=8)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=min(len(policies), 3), fontsize=8,
+               frameon=False)
+    fig.subplots_adjust(bottom=0.3)
     return fig
 
 
