@@ -3,7 +3,7 @@
 ``walker.py`` explains what the phases do and why; this module is the same logic written for
 numba, so that a tick costs a few microseconds rather than the tens a Python state machine costs
 (issue 5: the controller must cost no more than the physics). The functions keep the phases'
-structure (``_double_support``, ``_land``, ``_start_step``, ``_single_support``,
+structure (``_double_support``, ``_land``, ``start_step``, ``_single_support``,
 ``_inclinometer``, ``_touchdown``) and name the equations they implement; state lives in one
 float64 workspace (``WS_*`` offsets below) that ``Walker`` views by name from Python.
 
