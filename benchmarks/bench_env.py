@@ -8,7 +8,9 @@
 - evaluate.py episodes per second with --workers 1 and 2 (paper case);
 - PPO training fps (train.py with agents/ppo.yml and 2 envs, two rollouts of 1024 x 2 steps).
 
-Medians of ``--repeats`` runs. Scaling figures need an otherwise idle machine.
+Every throughput is also printed as a ratio to a bare ``mj_step`` C loop of the same model
+measured in the same run (``bench_tick.bare_mj_step``), in ticks of 0.5 ms. Medians of
+``--repeats`` runs. Scaling figures need an otherwise idle machine.
 """
 
 from __future__ import annotations
@@ -28,6 +30,9 @@ from biped_slope_env.run import Simulation
 from biped_slope_env.terrain import Terrain
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))  # evaluate.py at the root
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+
+from bench_tick import bare_mj_step  # noqa: E402
 
 
 def env_rate(n: int) -> tuple[float, float]:
@@ -110,20 +115,27 @@ def main() -> None:
     env = [env_rate(args.steps) for _ in range(r)]
     steps_s, sim_s = med(e[0] for e in env), med(e[1] for e in env)
     ticks = med(tick_rate(args.steps * 200) for _ in range(r))
-    print(f"env: {steps_s:.1f} steps/s, {sim_s:.2f} simulated s per wall s "
+    bare = med(bare_mj_step(20000) for _ in range(r))
+    per_step = 200  # ticks per env step (0.1 s decisions)
+
+    def x_bare(steps_per_s: float) -> str:
+        return f"{steps_per_s * per_step / bare:.2f}x bare mj_step"
+
+    print(f"bare mj_step (C loop): {bare:,.0f} ticks/s")
+    print(f"env: {steps_s:.1f} steps/s = {x_bare(steps_s)}, {sim_s:.2f} simulated s per wall s "
           f"({steps_s * 200:,.0f} ticks/s; full tick alone {ticks:,.0f} ticks/s: the env adds "
           f"{100 * (ticks / (steps_s * 200) - 1):.1f}%)")
     v1 = med(vec_rate(1, args.steps // 2) for _ in range(r))
     v2 = med(vec_rate(2, args.steps // 2) for _ in range(r))
-    print(f"SubprocVecEnv: 1 worker {v1:.1f} steps/s, 2 workers {v2:.1f} steps/s "
-          f"({v2 / v1:.2f}x)")
+    print(f"SubprocVecEnv: 1 worker {v1:.1f} steps/s ({x_bare(v1)}), 2 workers {v2:.1f} "
+          f"steps/s ({x_bare(v2)}; {v2 / v1:.2f}x one worker)")
     e1 = evaluate_rate(1, args.episodes)
     e2 = evaluate_rate(2, args.episodes)
     print(f"evaluate.py (paper case): --workers 1 {e1:.3f} episodes/s, --workers 2 "
           f"{e2:.3f} episodes/s ({e2 / e1:.2f}x)")
     fps = ppo_rate(args.ppo_steps)
-    print(f"PPO (train.py, 2 envs, {args.ppo_steps} steps): {fps:.1f} fps "
-          f"({fps / v2:.2f}x the 2-worker SubprocVecEnv rate)")
+    print(f"PPO (train.py, 2 envs, {args.ppo_steps} steps): {fps:.1f} fps ({x_bare(fps)}; "
+          f"{fps / v2:.2f}x the 2-worker SubprocVecEnv rate)")
 
 
 if __name__ == "__main__":
