@@ -28,6 +28,7 @@ import signal
 import sys
 import time
 
+import numpy as np
 import yaml
 
 from agents.ppo import (
@@ -95,6 +96,23 @@ def _latest_save(out: pathlib.Path) -> tuple[pathlib.Path, pathlib.Path] | None:
     return model, vn
 
 
+def _restore_evaluations(eval_cb, path: pathlib.Path) -> None:
+    """Give a resumed run's EvalCallback the evaluations and best score of the run so far.
+
+    SB3 keeps them in memory only: without this, a resumed run would overwrite
+    ``evaluations.npz`` with its own evaluations and take its first one as a new best, replacing
+    a better ``best_model.zip``.
+    """
+    if not path.exists():
+        return
+    with np.load(path) as d:
+        eval_cb.evaluations_timesteps = [int(t) for t in d["timesteps"]]
+        eval_cb.evaluations_results = [list(r) for r in d["results"]]
+        eval_cb.evaluations_length = [list(n) for n in d["ep_lengths"]]
+    if eval_cb.evaluations_results:
+        eval_cb.best_mean_reward = float(max(np.mean(r) for r in eval_cb.evaluations_results))
+
+
 def main(argv=None) -> int:
     args = parse_args(argv)
     from stable_baselines3 import PPO
@@ -159,12 +177,15 @@ def main(argv=None) -> int:
             return True
 
     per_env = lambda steps: max(1, steps // n_envs)  # noqa: E731  (callbacks count per env)
+    eval_cb = EvalCallback(eval_env, n_eval_episodes=args.eval_episodes,
+                           eval_freq=per_env(args.eval_freq), best_model_save_path=None,
+                           log_path=str(out), deterministic=True, callback_on_new_best=SaveBest())
+    if args.resume:
+        _restore_evaluations(eval_cb, out / "evaluations.npz")
     callbacks = CallbackList([
         atomic_checkpoint_callback(per_env(args.checkpoint_freq), str(out / "checkpoints"),
                                    name_prefix="ppo", save_vecnormalize=True),
-        EvalCallback(eval_env, n_eval_episodes=args.eval_episodes,
-                     eval_freq=per_env(args.eval_freq), best_model_save_path=None,
-                     log_path=str(out), deterministic=True, callback_on_new_best=SaveBest()),
+        eval_cb,
     ])
     config = {
         "args": vars(args), "n_envs": n_envs, "total_timesteps": total,
@@ -175,6 +196,13 @@ def main(argv=None) -> int:
                      **_versions()},
         "command": " ".join(["python train.py", *(argv if argv is not None else sys.argv[1:])]),
     }
+    if args.resume and (out / "config.yml").exists():  # keep the commands that came before
+        try:
+            old = yaml.safe_load((out / "config.yml").read_text()) or {}
+        except yaml.YAMLError:
+            old = {}
+        config["earlier_commands"] = [*old.get("earlier_commands", []),
+                                      *([old["command"]] if "command" in old else [])]
     atomic_write_text(out / "config.yml", yaml.safe_dump(_plain(config), sort_keys=False))
 
     def on_sigterm(signum, frame):

@@ -166,3 +166,21 @@ def test_paired_comparison_counts_discordant_episodes():
     assert abs(c["p_value"] - 16 / 128) < 1e-12  # 2 * P(X <= 1), X ~ Bin(7, 1/2)
     with pytest.raises(ValueError, match="same episodes"):
         paired_success(a, b[::-1])
+
+
+def test_resume_keeps_the_earlier_evaluations_and_best_score(tiny_config, tmp_path):
+    import numpy as np
+
+    out = tmp_path / "run"
+    common = ["--n-envs", "1", "--seed", "0", "--out", str(out), "--config", str(tiny_config),
+              "--eval-freq", "64", "--eval-episodes", "1", "--no-progress"]
+    assert train.main(["--timesteps", "128", *common]) == 0
+    with np.load(out / "evaluations.npz") as d:
+        before = d["timesteps"].tolist(), d["results"].tolist()
+    assert train.main(["--timesteps", "256", "--resume", *common]) == 0
+    with np.load(out / "evaluations.npz") as d:
+        after = d["timesteps"].tolist(), d["results"].tolist()
+    assert len(after[0]) > len(before[0])
+    assert after[0][:len(before[0])] == before[0] and after[1][:len(before[1])] == before[1]
+    cfg = yaml.safe_load((out / "config.yml").read_text())
+    assert "--resume" in cfg["command"] and len(cfg["earlier_commands"]) == 1
