@@ -191,7 +191,7 @@ def gait_tick(t, q, qd, touch, ws, perm, out):
     landed = False
     if phase == SETTLE or phase == DOUBLE:
         hold = True
-        landed = _double_support(t, q, qd, perm, s, arc, kin, targets, sign, cfg, model,
+        landed = _double_support(t, q, qd, perm, s, kin, targets, sign, cfg, model,
                                  sw_toe and sw_heel and sp_toe and sp_heel)
     else:
         hold = False
@@ -210,7 +210,7 @@ def gait_tick(t, q, qd, touch, ws, perm, out):
 
 # --- phases -----------------------------------------------------------------------------------
 @njit(cache=True)
-def _double_support(t, q, qd, perm, s, arc, kin, targets, sign, cfg, model, all_four_on):
+def _double_support(t, q, qd, perm, s, kin, targets, sign, cfg, model, all_four_on):
     """SETTLE and DOUBLE: joints damped; the estimate refined (Eq. 19); then the next swing."""
     phase = int(s[PHASE])
     duration = cfg[C_SETTLE_S] if phase == SETTLE else cfg[C_DOUBLE_S]
