@@ -274,11 +274,6 @@ class Plant:
         d.qpos[self.jnt_qadr] = q
         mujoco.mj_forward(self.model, d)
 
-    def step(self, tau: np.ndarray, nstep: int = 1) -> None:
-        """Apply joint torques (physical order, N·m) and advance ``nstep`` physics steps."""
-        np.copyto(self.ctrl, tau)
-        mujoco.mj_step(self.model, self.data, nstep)
-
     @property
     def time(self) -> float:
         return float(self.data.time)
