@@ -106,7 +106,9 @@ class SB3Policy:
 
         model_path, stats_path = _sb3_paths(pathlib.Path(path))
         self.env_kwargs = _policy_env_kwargs(model_path.parent)
-        n_obs = 42 if self.env_kwargs.get("controller_obs") else 35
+        from biped_slope_env.env import CONTROLLER_OBS_SIZE, OBS_SIZE
+
+        n_obs = CONTROLLER_OBS_SIZE if self.env_kwargs.get("controller_obs") else OBS_SIZE
         if not zipfile.is_zipfile(model_path):
             raise PolicyError(f"{model_path}: corrupted or not an SB3 model (not a zip archive)")
         try:

@@ -21,7 +21,8 @@ from .terrain import Terrain, sample_terrain
 from .terrain import slope_set as _slope_set
 
 __all__ = ["BipedSlopeEnv", "GAIN_NAMES", "OBSERVATION_STRUCTURE",
-           "CONTROLLER_OBSERVATION_STRUCTURE", "REWARD_TERMS", "CONDITIONS"]
+           "CONTROLLER_OBSERVATION_STRUCTURE", "OBS_SIZE", "CONTROLLER_OBS_SIZE", "REWARD_TERMS",
+           "CONDITIONS"]
 
 GAIN_NAMES = ("k1", "k2", "k3", "k4", "k5", "omega_ref_rad_s")
 
@@ -46,6 +47,7 @@ CONTROLLER_OBSERVATION_STRUCTURE = {
     "step_period_s": (OBS_SIZE, 1),  # the controller's own gait period T [s]
     "dob_disturbance": (OBS_SIZE + 1, 6),  # the DOB's disturbance estimates / torque limits
 }
+CONTROLLER_OBS_SIZE = OBS_SIZE + sum(n for _, n in CONTROLLER_OBSERVATION_STRUCTURE.values())
 
 REWARD_TERMS = ("progress", "alive", "torso", "cog", "energy", "action_rate", "fall")
 DEFAULT_REWARD_WEIGHTS = {
@@ -256,7 +258,7 @@ class BipedSlopeEnv(gym.Env):
         if not isinstance(controller_obs, bool):
             raise ValueError(f"controller_obs = {controller_obs!r}: must be True or False")
         self.controller_obs = controller_obs
-        n_obs = OBS_SIZE + (7 if controller_obs else 0)
+        n_obs = CONTROLLER_OBS_SIZE if controller_obs else OBS_SIZE
         self.action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
         self.observation_space = spaces.Box(-np.inf, np.inf, (n_obs,), np.float32)
         g = params.gains
@@ -392,8 +394,9 @@ class BipedSlopeEnv(gym.Env):
         o[23:29] = w.tracking_errors()
         o[29:35] = self._action
         if self.controller_obs:
-            o[35] = w.params.gait.T_s
-            o[36:42] = w.dob.tau_hat / w.dob.limits
+            (i_t, _), (i_d, n_d) = CONTROLLER_OBSERVATION_STRUCTURE.values()
+            o[i_t] = w.params.gait.T_s
+            o[i_d:i_d + n_d] = w.dob.tau_hat / w.dob.limits
         if not np.all(np.isfinite(o)):
             np.nan_to_num(o, copy=False, nan=0.0, posinf=0.0, neginf=0.0)
         return o.copy()
