@@ -17,7 +17,7 @@ from gymnasium import spaces
 from .controller.walker import Phase, Walker
 from .params import DEFAULT_PARAMS, Params
 from .run import Simulation
-from .terrain import Terrain, sample_terrain
+from .terrain import MAX_ANGLE_DEG, TRAIN_ANGLE_DEG, Terrain, sample_terrain
 from .terrain import slope_set as _slope_set
 
 __all__ = ["BipedSlopeEnv", "GAIN_NAMES", "OBSERVATION_STRUCTURE",
@@ -171,6 +171,7 @@ class BipedSlopeEnv(gym.Env):
     | argument | default | meaning |
     |---|---|---|
     | slope_set | "train" | a named terrain set, or "train" (the random distribution) |
+    | train_angle_deg | (-15, 15) | angle range [deg] of the random terrains ("train", "val") |
     | decision_period_s | 0.1 | how long each action's gains are held |
     | gain_ratio | 4.0 | r in gain = hand-tuned × r^a |
     | course_steps | 10 | steps that complete the course |
@@ -188,13 +189,14 @@ class BipedSlopeEnv(gym.Env):
     | width, height | 640, 360 | rendered frame size |
 
     ## Version history
-    - v0: first release (``controller_obs`` added later, off by default: the layout above is
-      unchanged).
+    - v0: first release (``controller_obs`` and ``train_angle_deg`` added later; their defaults
+      leave the observation layout and the distribution as they were).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
 
-    def __init__(self, slope_set: str = "train", decision_period_s: float = 0.1,
+    def __init__(self, slope_set: str = "train", train_angle_deg=TRAIN_ANGLE_DEG,
+                 decision_period_s: float = 0.1,
                  gain_ratio: float = 4.0, course_steps: int = 10,
                  time_limit_s: float | None = None, step_period_s=3.0, payload_kg=0.0,
                  friction=1.0, model_mass_scale=1.0, encoder_noise_rad=0.0, touch_noise_n=0.0,
@@ -228,8 +230,18 @@ class BipedSlopeEnv(gym.Env):
                                              and time_limit_s > 0):
             raise ValueError(f"time_limit_s = {time_limit_s!r}: must be > 0 s or None")
         self.time_limit_s = time_limit_s
+        try:
+            lo, hi = (float(a) for a in train_angle_deg)
+        except (TypeError, ValueError):
+            lo, hi = math.nan, math.nan
+        if not -MAX_ANGLE_DEG <= lo < hi <= MAX_ANGLE_DEG:
+            raise ValueError(f"train_angle_deg = {train_angle_deg!r}: give a (low, high) range "
+                             f"in [-{MAX_ANGLE_DEG}, {MAX_ANGLE_DEG}] deg with low < high")
+        self.train_angle_deg = (lo, hi)
         self.slope_set_name = slope_set
-        self._terrains = None if slope_set == "train" else _slope_set(slope_set)
+        # "val" (model selection) follows the training range; "test" stays the benchmark's
+        angles = self.train_angle_deg if slope_set == "val" else TRAIN_ANGLE_DEG
+        self._terrains = None if slope_set == "train" else _slope_set(slope_set, angle_deg=angles)
         self.conditions = {
             "step_period_s": _condition("step_period_s", step_period_s),
             "payload_kg": _condition("payload_kg", payload_kg),
@@ -280,7 +292,7 @@ class BipedSlopeEnv(gym.Env):
             t = options["terrain"]
             return t if isinstance(t, Terrain) else Terrain(t)
         if self._terrains is None:
-            return sample_terrain(self.np_random)
+            return sample_terrain(self.np_random, angle_deg=self.train_angle_deg)
         return self._terrains[int(self.np_random.integers(len(self._terrains)))]
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):

@@ -31,6 +31,7 @@ __all__ = [
     "RANDOM_SETS",
     "slope_set",
     "sample_terrain",
+    "TRAIN_ANGLE_DEG",
     "parse_terrain",
 ]
 
@@ -39,6 +40,7 @@ MIN_START_M = 0.17  # a slope must start in front of the initial support toe (0.
 MAX_ANGLE_DEG = 35.0  # steepest inclination accepted, up or down
 COURSE_END_M = 30.0  # the last segment runs to here
 FLAT_BEGIN_M = -3.0  # the flat start begins here (behind the robot)
+TRAIN_ANGLE_DEG = (-15.0, 15.0)  # the default random terrains' angle range [deg]
 
 
 @dataclass(frozen=True)
@@ -170,11 +172,12 @@ def parse_terrain(text: str) -> Terrain:
 def sample_terrain(
     rng: np.random.Generator,
     n_segments: tuple[int, int] = (1, 2),
-    angle_deg: tuple[float, float] = (-15.0, 15.0),
+    angle_deg: tuple[float, float] = TRAIN_ANGLE_DEG,
     start_m: tuple[float, float] = (0.17, 0.6),
     spacing_m: tuple[float, float] = (0.4, 1.0),
 ) -> Terrain:
-    """The default training distribution: 1-2 segments, angles in ±15°, first start 0.17-0.6 m."""
+    """The default training distribution: 1-2 segments, angles in ``TRAIN_ANGLE_DEG`` (±15°),
+    first start 0.17-0.6 m."""
     n = int(rng.integers(n_segments[0], n_segments[1] + 1))
     x = float(rng.uniform(*start_m))
     segs = []
@@ -208,12 +211,13 @@ SLOPE_SETS: dict[str, list[Terrain]] = {
 RANDOM_SETS = {"train": 12345, "val": 777, "test": 2024}
 
 
-def slope_set(name: str, n_random: int = 8, seed: int | None = None) -> list[Terrain]:
+def slope_set(name: str, n_random: int = 8, seed: int | None = None,
+              angle_deg: tuple[float, float] = TRAIN_ANGLE_DEG) -> list[Terrain]:
     """A named set of terrains; ``train``, ``val`` and ``test`` draw ``n_random`` terrains from
-    the default distribution with their own fixed seeds."""
+    the random distribution (angles in ``angle_deg``) with their own fixed seeds."""
     if name in RANDOM_SETS:
         rng = np.random.default_rng(RANDOM_SETS[name] if seed is None else seed)
-        return [sample_terrain(rng) for _ in range(n_random)]
+        return [sample_terrain(rng, angle_deg=angle_deg) for _ in range(n_random)]
     if name not in SLOPE_SETS:
         allowed = ", ".join(sorted([*SLOPE_SETS, *RANDOM_SETS]))
         raise ValueError(f"unknown slope set {name!r}: choose one of {allowed}")

@@ -1,15 +1,20 @@
 """BipedSlope-v0: Gymnasium and SB3 conventions, the zero action, determinism, no leaks."""
 
+import pathlib
+
 import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
 import biped_slope_env  # noqa: F401  (registers BipedSlope-v0)
+from agents.ppo import load_config
 from biped_slope_env.env import OBS_SIZE, OBSERVATION_STRUCTURE, REWARD_TERMS
 from biped_slope_env.params import DEFAULT_PARAMS
 from biped_slope_env.run import Simulation
-from biped_slope_env.terrain import Terrain
+from biped_slope_env.terrain import Terrain, slope_set
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
 def _rollout(env, n, seed=0, options=None, actions=None):
@@ -184,3 +189,28 @@ def test_controller_obs_appends_what_the_controller_knows_and_changes_nothing_el
     assert np.any(o2[OBS_SIZE + 1:] != 0.0) and np.all(np.abs(o2[OBS_SIZE + 1:]) <= 1.5)
     with pytest.raises(ValueError, match="controller_obs"):
         gym.make("BipedSlope-v0", controller_obs="yes")
+
+
+def test_train_angle_deg_widens_the_random_terrains_and_val_but_not_test():
+    env = gym.make("BipedSlope-v0", train_angle_deg=(-20.0, 30.0)).unwrapped
+    angles = []
+    for seed in range(40):
+        env.reset(seed=seed)
+        angles += [a for _, a in env.sim.plant.terrain.segments]
+    assert -20.0 <= min(angles) and max(angles) <= 30.0 and max(angles) > 20.0
+    val = gym.make("BipedSlope-v0", slope_set="val", train_angle_deg=(-20.0, 30.0)).unwrapped
+    assert [t.segments for t in val._terrains] == [
+        t.segments for t in slope_set("val", angle_deg=(-20.0, 30.0))]
+    test = gym.make("BipedSlope-v0", slope_set="test", train_angle_deg=(-20.0, 30.0)).unwrapped
+    assert [t.segments for t in test._terrains] == [t.segments for t in slope_set("test")]
+
+
+@pytest.mark.parametrize("config", sorted((ROOT / "agents").glob("*.yml")), ids=lambda p: p.name)
+def test_every_shipped_config_makes_a_working_env(config):
+    """Each agents/*.yml loads and its env_kwargs make an env that steps."""
+    cfg = load_config(config)
+    env = gym.make("BipedSlope-v0", **cfg["env_kwargs"])
+    obs, _ = env.reset(seed=0)
+    assert env.observation_space.contains(obs)
+    obs, reward, *_ = env.step(np.zeros(6, np.float32))
+    assert np.isfinite(reward) and env.observation_space.contains(obs)

@@ -56,6 +56,8 @@ def test_out_of_range_actions_are_clipped_and_counted(env):
     ({"slope_set": "moon"}, "unknown slope set"),
     ({"decision_period_s": 0.0}, "decision_period_s"),
     ({"reward_weights": {"speed": 1.0}}, "unknown term"),
+    ({"train_angle_deg": (10.0, -10.0)}, "train_angle_deg"),
+    ({"train_angle_deg": (-20.0, 40.0)}, "train_angle_deg"),
     ({"params": Params(robot=RobotParams(hip_mass_kg=7.2))} | {"course_steps": 0},
      "course_steps"),
 ])
