@@ -18,9 +18,11 @@ independent draws around the named terrains, and the intervals are honest. ``exa
 off (the paper's own case, bit for bit).
 
 Sensor noise is not among the nuisances: measured on the paper's slope, 0.5 N of touch-force
-noise makes the hand-tuned controller take single-tick spikes for landings (estimates of 16° and
-18° against 7.18°), a limit of the controller (it has no touch debounce) rather than a nuisance
-to average over. The env's ``encoder_noise_rad`` and ``touch_noise_n`` conditions study it.
+noise makes the hand-tuned controller take single-tick spikes for landings (estimates up to 12°
+off against 7.18°) unless the touch debounce is on (``RobotParams.touch_debounce_s``; 2 ms gives
+the noise-free precision, ``benchmarks/sensor_noise.py``). The debounce is off by default, so
+the published results stay reproducible, and the benchmark keeps exact sensors. The env's
+``encoder_noise_rad`` and ``touch_noise_n`` conditions study noise.
 """
 
 from __future__ import annotations

@@ -81,6 +81,11 @@ class RobotParams:
     friction: float = 1.0  # sliding friction coefficient, foot on ground
     # Touch sensor: a contact normal force above this counts as "on" [N]
     touch_threshold_n: float = 2.0
+    # ... and a sensor changes state only once its reading has disagreed with it this long [s]
+    # (0: the raw reading). Against force noise: 0.5 N of it gives single-tick spikes over the
+    # threshold that the controller takes for landings; 2 ms removes them (README, "Sensor
+    # noise"). Off by default, which keeps the published results (issue 4) reproducible.
+    touch_debounce_s: float = 0.0
 
     def __post_init__(self) -> None:
         _check_positive(
@@ -92,7 +97,7 @@ class RobotParams:
                 "ankle_torque_limit_nm", "armature_kgm2", "friction", "touch_threshold_n",
             ),
         )
-        _check_positive(self, ("joint_damping_nms",), allow_zero=True)
+        _check_positive(self, ("joint_damping_nms", "touch_debounce_s"), allow_zero=True)
 
     @property
     def leg_m(self) -> float:

@@ -1,10 +1,15 @@
 """End-to-end: the baseline controller walks in MuJoCo, on its own feet, over unknown slopes."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from conftest import walk
 
+from biped_slope_env.controller import gait
 from biped_slope_env.params import DEFAULT_PARAMS
+from biped_slope_env.run import Simulation, run_episode
+from biped_slope_env.terrain import Terrain
 
 
 def _on_slope_errors(log):
@@ -67,3 +72,33 @@ def test_single_slopes_walk_8_steps_with_good_estimates(angle, tol):
     errors = _on_slope_errors(log)
     assert errors, "the robot never stood on the slope with both feet"
     assert max(errors) < tol
+
+
+def test_touch_debounce_changes_a_state_only_after_enough_ticks_in_a_row():
+    """A sensor flips once its reading has disagreed ``need`` ticks in a row (1: the raw one)."""
+    s, touch = np.zeros(gait.N_STATE), np.zeros(4)
+    for need in (1, 4):
+        s[:] = 0.0
+        history = []
+        for f in [5.0, 0.0] + [5.0] * 4 + [0.0, 0.0, 5.0]:  # a spike, then a real touch
+            touch[0] = f
+            history.append(gait._debounce(touch, 2.0, float(need), s)[0])
+        if need == 1:
+            assert history == [1, 0, 1, 1, 1, 1, 0, 0, 1]
+        else:  # the spike is ignored; the touch is seen on its 4th tick; short gaps are too
+            assert history == [0, 0, 0, 0, 0, 1, 1, 1, 1]
+
+
+def test_touch_debounce_keeps_estimates_honest_under_touch_force_noise():
+    """0.5 N of touch-force noise (threshold 2 N): without a debounce single-tick spikes pass for
+    landings (benchmarks/sensor_noise.py: estimates up to 12° off on the paper's 7.18°); with
+    2 ms the paper case walks with the noise-free precision."""
+    params = replace(DEFAULT_PARAMS, robot=replace(DEFAULT_PARAMS.robot, touch_debounce_s=0.002))
+    terrain = Terrain([(0.22, 7.18)])
+    sim = Simulation(params, terrain)
+    sim.set_sensor_noise(np.random.default_rng(1), 0.0, 0.5)
+    sim, log = run_episode(params, terrain, steps=10, sim=sim)
+    assert not log.fallen, log.fall_reason
+    assert log.steps == 10
+    errors = _on_slope_errors(log)
+    assert len(errors) >= 5 and max(errors) < 0.3

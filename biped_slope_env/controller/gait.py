@@ -72,11 +72,13 @@ FIRST_CONTACT = ("flat", "toe", "heel")
  SP_ARC_TOE, SP_ARC_HEEL, SP_LIFT_T,  # support sensors when the arc began; last seen on [s]
  HEEL_STRIKE, T_LAND, FIRST, ARC_BLOCKED,  # Eq. 19 at touchdown, its time, first contact
  REC_STEP, REC_T_LAND, REC_FIRST, REC_HEEL_STRIKE, REC_EST, REC_SUPPORT, REC_BLOCKED,  # landing
- N_STATE) = range(35)
+ TOUCH_ON, _, _, _,  # the debounced touch sensors (physical order), 1.0 on
+ TOUCH_DISAGREE, _, _, _,  # ticks in a row each raw touch reading has disagreed with it
+ N_STATE) = range(43)
 
 # --- configuration (constant per walker) ------------------------------------------------------
 (C_SETTLE_S, C_DOUBLE_S, C_T_S, C_D_M, C_H_M, C_DESCEND_M_S, C_BLEND_S, C_TOE_M, C_HEEL_M,
- C_TOUCH_N, C_ARMATURE, N_CFG) = range(12)
+ C_TOUCH_N, C_ARMATURE, C_DEBOUNCE_TICKS, N_CFG) = range(13)
 
 # --- workspace layout: (name, size); the inclinometer's ring buffer runs to the end -----------
 _SEGMENTS = (("state", N_STATE), ("arc", ARC_SIZE), ("kin", KIN_SIZE), ("ref", 9), ("gains", 8),
@@ -182,11 +184,11 @@ def gait_tick(t, q, qd, touch, ws, perm, out):
      qdd_meas, cfg, model, incl) = workspace_views(ws)
     s[TICK] += 1
     chain_kinematics(s[ALPHA], q, qd, int(s[SUPPORT]), perm, sign, model, kin)
-    thr = cfg[C_TOUCH_N]
+    on = _debounce(touch, cfg[C_TOUCH_N], cfg[C_DEBOUNCE_TICKS], s)
     sw = 2 * (1 - int(s[SUPPORT]))
     sp = 2 * int(s[SUPPORT])
-    sw_toe, sw_heel = touch[sw] > thr, touch[sw + 1] > thr
-    sp_toe, sp_heel = touch[sp] > thr, touch[sp + 1] > thr
+    sw_toe, sw_heel = on[sw] > 0, on[sw + 1] > 0
+    sp_toe, sp_heel = on[sp] > 0, on[sp + 1] > 0
     phase = int(s[PHASE])
     landed = False
     if phase == SETTLE or phase == DOUBLE:
@@ -206,6 +208,24 @@ def gait_tick(t, q, qd, touch, ws, perm, out):
     for j in range(6):
         out[j] = tau[j]
     return landed
+
+
+@njit(cache=True)
+def _debounce(touch, threshold, need, s):
+    """The touch sensors' on/off states: a sensor changes state once its raw reading (force over
+    ``threshold``) has disagreed with it for ``need`` ticks in a row (1: the raw reading)."""
+    on = s[TOUCH_ON:TOUCH_ON + 4]
+    n = s[TOUCH_DISAGREE:TOUCH_DISAGREE + 4]
+    for i in range(4):
+        raw = 1.0 if touch[i] > threshold else 0.0
+        if raw == on[i]:
+            n[i] = 0.0
+        else:
+            n[i] += 1.0
+            if n[i] >= need:
+                on[i] = raw
+                n[i] = 0.0
+    return on
 
 
 # --- phases -----------------------------------------------------------------------------------

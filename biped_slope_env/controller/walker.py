@@ -54,6 +54,17 @@ and the estimate read -8.8°. What this controller does, with the robot's own se
 Measured (benchmarks/slope_range.py): -3, -5, -7.18 and -10° walk 10 steps with every on-slope
 estimate within 0.10°. Item 2 also bounds the flat-ground drift: every landing within 0.1°.
 
+Noisy touch sensors: the debounce
+---------------------------------
+Every decision above hangs on the four touch sensors, and the paper's touch switches are binary.
+Thresholding a noisy force instead (0.5 N of noise against the 2 N threshold) lets single-tick
+spikes through: a swing foot "lands" in mid-air, and the estimate is that foot's angle there
+(benchmarks/sensor_noise.py: estimates up to 12° off on the paper's 7.18°, 5 of 24 over 1°).
+With ``RobotParams.touch_debounce_s`` a sensor changes state only once its reading has disagreed
+with it for that long in a row (``gait._debounce``). 2 ms restores the noise-free precision at
+0.5 and 1.0 N (0.06° mean, 0.10° max, no falls; without it, 1.0 N fells all 4 episodes). It is off
+by default so that the published results stay bit-for-bit reproducible.
+
 Where the code is
 -----------------
 The phases above run compiled, one call per tick (``gait.py``, which also holds the constants
@@ -127,7 +138,7 @@ class Walker:
                      r.sole_mass_kg * r.L0_m**2, dob_inertia_scale)
         cfg[:] = (g.settle_s, g.double_support_s, g.T_s, g.D_m, g.H_m, g.descend_speed_m_s,
                   g.blend_s, self.model.toe_m, self.model.heel_m, r.touch_threshold_n,
-                  self.model.armature)
+                  self.model.armature, max(1, round(r.touch_debounce_s / dt)))
         self.set_gains(params.gains)
         self.reset(np.zeros(6), np.zeros(6))
 
