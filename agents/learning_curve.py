@@ -1,6 +1,7 @@
 """Learning curves of a train.py run: training return (TensorBoard) and held-out evaluations.
 
     python -m agents.learning_curve runs/ppo_s0 --out docs/learning_curve.png
+    python -m agents.learning_curve runs/ppo_wide_s0 runs/ppo_wide_s1 --out docs/seeds.png
 """
 
 from __future__ import annotations
@@ -35,31 +36,38 @@ def read_scalars(run: pathlib.Path, tag: str) -> tuple[np.ndarray, np.ndarray]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("run", help="a train.py --out folder")
-    ap.add_argument("--out", default=None, help="PNG to write (default: RUN/learning_curve.png)")
+    ap.add_argument("run", nargs="+",
+                    help="train.py --out folder(s); several (e.g. seeds) share the axes")
+    ap.add_argument("--out", default=None,
+                    help="PNG to write (default: RUN/learning_curve.png of the first run)")
     args = ap.parse_args(argv)
-    run = pathlib.Path(args.run)
+    runs = [pathlib.Path(r) for r in args.run]
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.6))
-    s, v = read_scalars(run, "rollout/ep_rew_mean")
-    axes[0].plot(s, v, label="training episodes (mean of last 100)")
-    ev = run / "evaluations.npz"
-    if ev.exists():
-        data = np.load(ev)
-        r = data["results"]
-        axes[0].errorbar(data["timesteps"], r.mean(axis=1), yerr=r.std(axis=1), fmt="o-",
-                         capsize=3, label="held-out val set (deterministic)")
+    for i, run in enumerate(runs):
+        name = f"{run.name}: " if len(runs) > 1 else ""
+        s, v = read_scalars(run, "rollout/ep_rew_mean")
+        axes[0].plot(s, v, color=f"C{i}", label=f"{name}training episodes (mean of last 100)")
+        ev = run / "evaluations.npz"
+        if ev.exists():
+            data = np.load(ev)
+            r = data["results"]
+            axes[0].errorbar(data["timesteps"], r.mean(axis=1), yerr=r.std(axis=1), fmt="o--",
+                             color=f"C{i}", capsize=3,
+                             label=f"{name}held-out val set (deterministic)")
+        s, v = read_scalars(run, "rollout/ep_len_mean")
+        axes[1].plot(s, v, color=f"C{i}", label=run.name)
     axes[0].set_xlabel("env steps")
     axes[0].set_ylabel("episode return")
     axes[0].legend(fontsize=8)
     axes[0].grid(alpha=0.3)
-    s, v = read_scalars(run, "rollout/ep_len_mean")
-    axes[1].plot(s, v, color="C2")
     axes[1].set_xlabel("env steps")
     axes[1].set_ylabel("episode length [decisions]")
     axes[1].grid(alpha=0.3)
-    fig.suptitle(f"PPO learning curves: {run}")
+    if len(runs) > 1:
+        axes[1].legend(fontsize=8)
+    fig.suptitle(f"PPO learning curves: {', '.join(map(str, runs))}")
     fig.tight_layout()
-    out = pathlib.Path(args.out or run / "learning_curve.png")
+    out = pathlib.Path(args.out or runs[0] / "learning_curve.png")
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=110)
     print(f"wrote {out}")
