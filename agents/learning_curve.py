@@ -1,7 +1,8 @@
 """Learning curves of a train.py run: training return (TensorBoard) and held-out evaluations.
 
     python -m agents.learning_curve runs/ppo_s0 --out docs/learning_curve.png
-    python -m agents.learning_curve runs/ppo_wide_s0 runs/ppo_wide_s1 --out docs/seeds.png
+    python -m agents.learning_curve runs/ppo_wide_s0 runs/ppo_wide_s1 \
+        --out docs/learning_curve_wide.png
 """
 
 from __future__ import annotations

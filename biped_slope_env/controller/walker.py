@@ -59,7 +59,7 @@ Noisy touch sensors: the debounce
 Every decision above hangs on the four touch sensors, and the paper's touch switches are binary.
 Thresholding a noisy force instead (0.5 N of noise against the 2 N threshold) lets single-tick
 spikes through: a swing foot "lands" in mid-air, and the estimate is that foot's angle there
-(benchmarks/sensor_noise.py: estimates up to 12° off on the paper's 7.18°, 5 of 24 over 1°).
+(benchmarks/sensor_noise.py: estimates up to 12° off on the paper's 7.18°, 5 of 19 over 1°).
 With ``RobotParams.touch_debounce_s`` a sensor changes state only once its reading has disagreed
 with it for that long in a row (``gait._debounce``). 2 ms restores the noise-free precision at
 0.5 and 1.0 N (0.06° mean, 0.10° max, no falls; without it, 1.0 N fells all 4 episodes). It is off
