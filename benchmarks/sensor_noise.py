@@ -33,7 +33,6 @@ def one(args):
                                                    touch_debounce_s=debounce_s))
     sim = Simulation(params, PAPER)
     sim.set_sensor_noise(np.random.default_rng(seed), 0.0, noise_n)
-    sim.reset()
     sim, log = run_episode(params, PAPER, steps=steps, sim=sim)
     on_slope = [t.error_deg for t in log.truth if t.both_on_slope]
     return dict(noise=noise_n, debounce=debounce_s, seed=seed, fallen=log.fallen,

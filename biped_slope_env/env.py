@@ -74,7 +74,11 @@ CONDITIONS = {
 
 
 def _condition(name: str, value) -> tuple[float, float]:
-    lo, hi, _ = CONDITIONS[name]
+    return _range(name, value, *CONDITIONS[name][:2])
+
+
+def _range(name: str, value, lo: float, hi: float) -> tuple[float, float]:
+    """A number or a (low, high) range within [lo, hi], as a pair."""
     if isinstance(value, (int, float)):
         pair = (float(value), float(value))
     else:
@@ -230,14 +234,8 @@ class BipedSlopeEnv(gym.Env):
                                              and time_limit_s > 0):
             raise ValueError(f"time_limit_s = {time_limit_s!r}: must be > 0 s or None")
         self.time_limit_s = time_limit_s
-        try:
-            lo, hi = (float(a) for a in train_angle_deg)
-        except (TypeError, ValueError):
-            lo, hi = math.nan, math.nan
-        if not -MAX_ANGLE_DEG <= lo < hi <= MAX_ANGLE_DEG:
-            raise ValueError(f"train_angle_deg = {train_angle_deg!r}: give a (low, high) range "
-                             f"in [-{MAX_ANGLE_DEG}, {MAX_ANGLE_DEG}] deg with low < high")
-        self.train_angle_deg = (lo, hi)
+        self.train_angle_deg = _range("train_angle_deg", train_angle_deg, -MAX_ANGLE_DEG,
+                                      MAX_ANGLE_DEG)
         self.slope_set_name = slope_set
         # "val" (model selection) follows the training range; "test" stays the benchmark's
         angles = self.train_angle_deg if slope_set == "val" else TRAIN_ANGLE_DEG

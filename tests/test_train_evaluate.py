@@ -169,6 +169,8 @@ def test_paired_comparison_counts_discordant_episodes():
 
 
 def test_resume_keeps_the_earlier_evaluations_and_best_score(tiny_config, tmp_path):
+    import types
+
     import numpy as np
 
     out = tmp_path / "run"
@@ -182,5 +184,8 @@ def test_resume_keeps_the_earlier_evaluations_and_best_score(tiny_config, tmp_pa
         after = d["timesteps"].tolist(), d["results"].tolist()
     assert len(after[0]) > len(before[0])
     assert after[0][:len(before[0])] == before[0] and after[1][:len(before[1])] == before[1]
+    resumed = types.SimpleNamespace()  # what a resumed EvalCallback starts from
+    train._restore_evaluations(resumed, out / "evaluations.npz")
+    assert resumed.best_mean_reward == max(np.mean(r) for r in after[1])
     cfg = yaml.safe_load((out / "config.yml").read_text())
     assert "--resume" in cfg["command"] and len(cfg["earlier_commands"]) == 1
