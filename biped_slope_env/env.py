@@ -175,7 +175,7 @@ class BipedSlopeEnv(gym.Env):
     | argument | default | meaning |
     |---|---|---|
     | slope_set | "train" | a named terrain set, or "train" (the random distribution) |
-    | train_angle_deg | (-15, 15) | angle range [deg] of the random terrains ("train", "val") |
+    | train_angle_deg | (-15, 15) | angles [deg] of the random terrains ("train", "val"), or one |
     | decision_period_s | 0.1 | how long each action's gains are held |
     | gain_ratio | 4.0 | r in gain = hand-tuned × r^a |
     | course_steps | 10 | steps that complete the course |
