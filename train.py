@@ -21,14 +21,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import pathlib
-import platform
-import re
+import shutil
 import signal
 import sys
 import time
 
-import numpy as np
 import yaml
 
 from agents.ppo import (
@@ -36,9 +35,13 @@ from agents.ppo import (
     atomic_checkpoint_callback,
     atomic_save_model,
     atomic_save_vecnormalize,
+    latest_save,
     load_config,
     make_model,
     make_vec_env,
+    progress_log_callback,
+    restore_evaluations,
+    rollout_steps,
 )
 from biped_slope_env.fileio import atomic_write_text
 
@@ -49,7 +52,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     ap.add_argument("--out", required=True, help="run folder, e.g. runs/ppo_s0")
     ap.add_argument("--timesteps", type=int, default=None,
                     help="total env steps (decisions) to train for (default: the config's "
-                         "n_timesteps); with --resume, the total including what is done")
+                         "n_timesteps); with --resume, the total including what is done. PPO "
+                         "trains in whole rollouts (n_steps x n_envs), so this rounds up")
     ap.add_argument("--n-envs", type=int, default=None,
                     help="parallel env processes (default: the config's n_envs)")
     ap.add_argument("--seed", type=int, default=0, help="seed of PPO and of the envs (env i "
@@ -70,7 +74,11 @@ def parse_args(argv=None) -> argparse.Namespace:
                     help="train a residual around a fixed action (a file written by "
                          "agents/constant.py); saved as action_offset.json beside the model, "
                          "which evaluate.py applies")
-    ap.add_argument("--no-progress", action="store_true", help="no progress bar")
+    ap.add_argument("--no-progress", action="store_true",
+                    help="no progress bar (on a terminal) and no progress lines (otherwise)")
+    ap.add_argument("--log-every-s", type=float, default=60.0,
+                    help="when stdout is not a terminal, print steps, steps/s and the latest "
+                         "evaluation this often [s] (default: %(default)s)")
     args = ap.parse_args(argv)
     for name in ("timesteps", "n_envs", "eval_freq", "eval_episodes", "checkpoint_freq"):
         v = getattr(args, name)
@@ -79,75 +87,78 @@ def parse_args(argv=None) -> argparse.Namespace:
     return args
 
 
-def _latest_save(out: pathlib.Path) -> tuple[pathlib.Path, pathlib.Path] | None:
-    """(model, vecnormalize) of the latest save in a run folder, by step count."""
-    cands = []
-    if (out / "model.zip").exists():
-        steps = json.loads((out / "summary.json").read_text())["timesteps"] if (
-            out / "summary.json").exists() else -1
-        cands.append((steps, out / "model.zip", out / "vecnormalize.pkl"))
-    for ck in (out / "checkpoints").glob("ppo_*_steps.zip"):
-        m = re.search(r"ppo_(\d+)_steps", ck.name)
-        vn = ck.with_name(f"ppo_vecnormalize_{m.group(1)}_steps.pkl")
-        cands.append((int(m.group(1)), ck, vn))
-    if not cands:
-        return None
-    _, model, vn = max(cands, key=lambda c: c[0])
-    return model, vn
+def _prepare(args) -> dict:
+    """Everything the command line names, checked before anything is written.
 
-
-def _restore_evaluations(eval_cb, path: pathlib.Path) -> None:
-    """Give a resumed run's EvalCallback the evaluations and best score of the run so far.
-
-    SB3 keeps them in memory only: without this, a resumed run would overwrite
-    ``evaluations.npz`` with its own evaluations and take its first one as a new best, replacing
-    a better ``best_model.zip``.
+    A bad config, eval set, env argument, action offset or run folder raises ``ValueError``
+    (or ``FileNotFoundError``) with one line that says what is wrong.
     """
-    if not path.exists():
-        return
-    with np.load(path) as d:
-        eval_cb.evaluations_timesteps = [int(t) for t in d["timesteps"]]
-        eval_cb.evaluations_results = [list(r) for r in d["results"]]
-        eval_cb.evaluations_length = [list(n) for n in d["ep_lengths"]]
-    if eval_cb.evaluations_results:
-        eval_cb.best_mean_reward = float(max(np.mean(r) for r in eval_cb.evaluations_results))
+    import gymnasium as gym
 
+    import biped_slope_env  # noqa: F401  (registers BipedSlope-v0)
 
-def main(argv=None) -> int:
-    args = parse_args(argv)
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalCallback
-    from stable_baselines3.common.vec_env import VecNormalize
-
-    import biped_slope_env
-
-    out = pathlib.Path(args.out)
     cfg = load_config(args.config)
-    n_envs = args.n_envs or cfg["n_envs"]
-    total = args.timesteps or cfg["n_timesteps"]
-    if out.exists() and any(out.iterdir()) and not args.resume:
-        print(f"{out} already holds a run: pass --resume to continue it, or another --out",
-              file=sys.stderr)
-        return 2
-    out.mkdir(parents=True, exist_ok=True)
+    out = pathlib.Path(args.out)
+    holds_run = out.exists() and any(out.iterdir())
+    if holds_run and not args.resume:
+        raise ValueError(f"{out} already holds a run: pass --resume to continue it, or another "
+                         "--out")
+    save = latest_save(out) if args.resume and out.exists() else None
+    if args.resume and save is None:
+        raise ValueError(f"--resume: nothing to resume in {out}")
     offset = None
     if args.action_offset:
         from agents.constant import ConstantPolicy
 
         offset = ConstantPolicy.load(args.action_offset).action.tolist()
+    eval_kwargs = {**cfg["env_kwargs"], "slope_set": args.eval_set}
+    for kwargs in (cfg["env_kwargs"], eval_kwargs):  # the env's own checks, with its words
+        gym.make("BipedSlope-v0", **kwargs).close()
+    n_envs = args.n_envs or cfg["n_envs"]
+    return {"cfg": cfg, "out": out, "save": save, "offset": offset, "n_envs": n_envs,
+            "total": args.timesteps or cfg["n_timesteps"], "eval_kwargs": eval_kwargs}
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    try:
+        run = _prepare(args)
+    except (ValueError, FileNotFoundError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    out = run["out"]
+    created = not out.exists()
+    out.mkdir(parents=True, exist_ok=True)
+    try:
+        return _train(args, argv, run)
+    except BaseException:
+        if created and not (out / "model.zip").exists():
+            shutil.rmtree(out, ignore_errors=True)  # a run that never started leaves nothing
+        raise
+
+
+def _train(args, argv, run: dict) -> int:
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalCallback
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from biped_slope_env.benchmark.report import package_versions
+    from biped_slope_env.controller import COMPILE_NOTE, compiled_on_disk
+
+    cfg, out, n_envs, total, offset = (run[k] for k in ("cfg", "out", "n_envs", "total",
+                                                         "offset"))
+    eval_kwargs = run["eval_kwargs"]
+    if not compiled_on_disk():
+        print(COMPILE_NOTE, flush=True)
+    if offset is not None:
         atomic_write_text(out / "action_offset.json", json.dumps(
             {"action": offset, "source": str(args.action_offset)}, indent=2))
     venv = make_vec_env(cfg["env_kwargs"], n_envs, args.seed, normalize=None,
                         action_offset=offset)
-    eval_kwargs = {**cfg["env_kwargs"], "slope_set": args.eval_set}
     eval_env = make_vec_env(eval_kwargs, 1, args.seed + 10_000, normalize=None,
                             action_offset=offset)
     if args.resume:
-        save = _latest_save(out)
-        if save is None:
-            print(f"--resume: nothing to resume in {out}", file=sys.stderr)
-            return 2
-        model_path, vn_path = save
+        model_path, vn_path = run["save"]
         if cfg["normalize"] is not None:
             venv = VecNormalize.load(str(vn_path), venv)
             eval_env = VecNormalize.load(str(vn_path), eval_env)
@@ -161,6 +172,14 @@ def main(argv=None) -> int:
             eval_env = VecNormalize(eval_env, training=False, norm_obs=True, norm_reward=False,
                                     gamma=cfg["normalize"]["gamma"])
         model = make_model(cfg, venv, args.seed, tensorboard_log=str(out / "tb"))
+
+    # PPO trains in whole rollouts: say what will actually run, and make the bar show it
+    rollout = rollout_steps(cfg, n_envs)
+    remaining = max(0, total - model.num_timesteps)
+    to_run = math.ceil(remaining / rollout) * rollout
+    if to_run != remaining:
+        print(f"PPO trains in whole rollouts of n_steps x n_envs = {rollout:,} steps: running "
+              f"{to_run:,} steps (to {model.num_timesteps + to_run:,}), not {remaining:,}")
 
     def save_vecnormalize(path: pathlib.Path) -> None:
         if isinstance(venv, VecNormalize):
@@ -181,19 +200,19 @@ def main(argv=None) -> int:
                            eval_freq=per_env(args.eval_freq), best_model_save_path=None,
                            log_path=str(out), deterministic=True, callback_on_new_best=SaveBest())
     if args.resume:
-        _restore_evaluations(eval_cb, out / "evaluations.npz")
-    callbacks = CallbackList([
-        atomic_checkpoint_callback(per_env(args.checkpoint_freq), str(out / "checkpoints"),
-                                   name_prefix="ppo", save_vecnormalize=True),
-        eval_cb,
-    ])
+        restore_evaluations(eval_cb, out / "evaluations.npz")
+    bar = not args.no_progress and sys.stdout.isatty()
+    callbacks = [atomic_checkpoint_callback(per_env(args.checkpoint_freq),
+                                            str(out / "checkpoints"), name_prefix="ppo",
+                                            save_vecnormalize=True), eval_cb]
+    if not bar and not args.no_progress:  # a log file, CI, nohup: a line every so often
+        callbacks.append(progress_log_callback(args.log_every_s, eval_cb,
+                                               model.num_timesteps + to_run))
     config = {
         "args": vars(args), "n_envs": n_envs, "total_timesteps": total,
+        "timesteps_run_to": model.num_timesteps + to_run,
         "config_file": str(args.config), "config": {k: v for k, v in cfg.items()},
-        "eval_env_kwargs": eval_kwargs,
-        "versions": {"python": platform.python_version(),
-                     "biped_slope_env": getattr(biped_slope_env, "__version__", "0.1.0"),
-                     **_versions()},
+        "eval_env_kwargs": eval_kwargs, "versions": package_versions(),
         "command": " ".join(["python train.py", *(argv if argv is not None else sys.argv[1:])]),
     }
     if args.resume and (out / "config.yml").exists():  # keep the commands that came before
@@ -209,12 +228,11 @@ def main(argv=None) -> int:
         raise KeyboardInterrupt
 
     signal.signal(signal.SIGTERM, on_sigterm)
-    remaining = total - model.num_timesteps
     t0, steps0 = time.time(), model.num_timesteps
     interrupted = False
     try:
-        if remaining > 0:
-            model.learn(remaining, callback=callbacks, progress_bar=not args.no_progress,
+        if to_run > 0:
+            model.learn(to_run, callback=CallbackList(callbacks), progress_bar=bar,
                         reset_num_timesteps=not args.resume, tb_log_name="ppo")
     except KeyboardInterrupt:
         interrupted = True
@@ -234,16 +252,6 @@ def main(argv=None) -> int:
     print(f"saved {out / 'model.zip'} at {model.num_timesteps} steps "
           f"({summary['fps']:.0f} steps/s)")
     return 130 if interrupted else 0
-
-
-def _versions() -> dict:
-    import gymnasium
-    import mujoco
-    import stable_baselines3
-    import torch
-
-    return {"mujoco": mujoco.__version__, "gymnasium": gymnasium.__version__,
-            "stable_baselines3": stable_baselines3.__version__, "torch": torch.__version__}
 
 
 def _plain(obj):

@@ -16,11 +16,11 @@ import os
 import pathlib
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
 from biped_slope_env.fileio import atomic_write_text
+from biped_slope_env.workers import process_pool
 
 
 class ConstantPolicy:
@@ -93,7 +93,7 @@ def main(argv=None) -> int:
     rng = np.random.default_rng(args.seed)
     history = []
     t0 = time.time()
-    with ProcessPoolExecutor(args.workers) as ex:
+    with process_pool(args.workers) as ex:
         for gen in tqdm(range(args.generations), desc="CMA-ES generations"):
             seeds = rng.integers(0, 2**31, args.episodes)
             cands = es.ask()

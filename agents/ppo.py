@@ -2,17 +2,25 @@
 
 - ``load_config``: the hyperparameters, ``policy_kwargs`` and ``normalize`` parsed as the zoo
   does, and ``env_kwargs`` (the training distribution);
-- ``make_vec_env``: ``SubprocVecEnv`` (or ``DummyVecEnv`` for one env) with ``Monitor``, wrapped
-  in ``VecNormalize``;
-- ``make_model``: PPO that starts at the baseline (action mean near zero, small std).
+- ``make_vec_env``: ``SubprocVecEnv`` (started with ``workers.START_METHOD``, never ``fork``; or
+  ``DummyVecEnv`` for one env) with ``Monitor``, wrapped in ``VecNormalize``;
+- ``make_model``: PPO that starts at the baseline (action mean near zero, small std);
+- ``latest_save``, ``restore_evaluations``: what ``train.py --resume`` continues from;
+- atomic saves of models, statistics and checkpoints.
 """
 
 from __future__ import annotations
 
 import copy
+import json
 import pathlib
+import re
 
+import numpy as np
 import yaml
+
+from biped_slope_env.fileio import atomic_path
+from biped_slope_env.workers import START_METHOD
 
 ENV_ID = "BipedSlope-v0"
 QUALIFIED_ID = "biped_slope_env:BipedSlope-v0"  # imports the package in worker processes
@@ -63,10 +71,33 @@ def load_config(path: str | pathlib.Path = DEFAULT_CONFIG, env_id: str = ENV_ID)
     for k in ("learning_rate", "clip_range", "gamma", "gae_lambda", "ent_coef", "vf_coef"):
         if k in hyper:
             hyper[k] = float(hyper[k])
+    _check_hyperparams(path, hyper)
     cfg["hyperparams"] = hyper
     cfg["env_kwargs"] = {k: tuple(v) if isinstance(v, list) else v
                          for k, v in cfg["env_kwargs"].items()}
     return cfg
+
+
+def _check_hyperparams(path: pathlib.Path, hyper: dict) -> None:
+    """Unknown PPO arguments are a one-line error now, not a TypeError after start-up."""
+    import inspect
+
+    from stable_baselines3 import PPO
+
+    known = set(inspect.signature(PPO.__init__).parameters) - {"self", "policy", "env"}
+    unknown = sorted(set(hyper) - known)
+    if unknown:
+        raise ValueError(f"{path}: unknown PPO hyperparameter(s) {', '.join(unknown)}")
+
+
+def rollout_steps(cfg: dict, n_envs: int) -> int:
+    """Env steps PPO collects per update (n_steps x n_envs): it trains in whole rollouts."""
+    import inspect
+
+    from stable_baselines3 import PPO
+
+    default = inspect.signature(PPO.__init__).parameters["n_steps"].default
+    return int(cfg["hyperparams"].get("n_steps", default)) * n_envs
 
 
 def make_vec_env(env_kwargs: dict, n_envs: int, seed: int, normalize: dict | None = None,
@@ -79,8 +110,10 @@ def make_vec_env(env_kwargs: dict, n_envs: int, seed: int, normalize: dict | Non
     cls = SubprocVecEnv if n_envs > 1 else DummyVecEnv
     wrap = {} if action_offset is None else {
         "wrapper_class": offset_wrapper_class(), "wrapper_kwargs": {"offset": list(action_offset)}}
+    # never fork a parent that runs torch's threads (biped_slope_env.workers)
+    vec_kwargs = {"start_method": START_METHOD} if n_envs > 1 else None
     venv = sb3_make_vec_env(QUALIFIED_ID, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs,
-                            vec_env_cls=cls, **wrap)
+                            vec_env_cls=cls, vec_env_kwargs=vec_kwargs, **wrap)
     if normalize is not None:
         venv = VecNormalize(venv, training=training, **normalize)
         if not training:
@@ -97,21 +130,13 @@ def make_model(cfg: dict, venv, seed: int, tensorboard_log: str | None = None):
 
 def atomic_save_model(model, path: str | pathlib.Path) -> None:
     """``model.save`` through a temporary file and a rename: a crash never leaves half a zip."""
-    import os
-
-    path = pathlib.Path(path)
-    tmp = path.with_name(f".{path.stem}.tmp.zip")
-    model.save(str(tmp))
-    os.replace(tmp, path)
+    with atomic_path(path, suffix=".zip") as tmp:
+        model.save(str(tmp))
 
 
 def atomic_save_vecnormalize(vecnormalize, path: str | pathlib.Path) -> None:
-    import os
-
-    path = pathlib.Path(path)
-    tmp = path.with_name(f".{path.name}.tmp")
-    vecnormalize.save(str(tmp))
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        vecnormalize.save(str(tmp))
 
 
 def atomic_checkpoint_callback(*args, **kwargs):
@@ -146,3 +171,84 @@ def offset_wrapper_class():
             return np.clip(self.offset + np.asarray(action, dtype=np.float32), -1.0, 1.0)
 
     return OffsetAction
+
+
+def latest_save(out: pathlib.Path) -> tuple[pathlib.Path, pathlib.Path] | None:
+    """(model, vecnormalize) of the latest save in a run folder, by step count."""
+    cands = []
+    if (out / "model.zip").exists():
+        steps = json.loads((out / "summary.json").read_text())["timesteps"] if (
+            out / "summary.json").exists() else -1
+        cands.append((steps, out / "model.zip", out / "vecnormalize.pkl"))
+    for ck in (out / "checkpoints").glob("ppo_*_steps.zip"):
+        m = re.search(r"ppo_(\d+)_steps", ck.name)
+        vn = ck.with_name(f"ppo_vecnormalize_{m.group(1)}_steps.pkl")
+        cands.append((int(m.group(1)), ck, vn))
+    if not cands:
+        return None
+    _, model, vn = max(cands, key=lambda c: c[0])
+    return model, vn
+
+
+def restore_evaluations(eval_cb, path: pathlib.Path) -> None:
+    """Give a resumed run's EvalCallback the evaluations and best score of the run so far.
+
+    SB3 keeps them in memory only: without this, a resumed run would overwrite
+    ``evaluations.npz`` with its own evaluations and take its first one as a new best, replacing
+    a better ``best_model.zip``.
+    """
+    if not path.exists():
+        return
+    with np.load(path) as d:
+        eval_cb.evaluations_timesteps = [int(t) for t in d["timesteps"]]
+        eval_cb.evaluations_results = [list(r) for r in d["results"]]
+        eval_cb.evaluations_length = [list(n) for n in d["ep_lengths"]]
+    if eval_cb.evaluations_results:
+        eval_cb.best_mean_reward = float(max(np.mean(r) for r in eval_cb.evaluations_results))
+
+
+def progress_log_callback(every_s: float, eval_cb, total: int):
+    """A callback that prints a progress line every ``every_s`` seconds and after each
+    evaluation: steps done of ``total``, steps/s since start-up and the latest evaluation.
+
+    For logs, CI and ``nohup``, where a progress bar is not drawn. Steps/s is measured from
+    the end of the first rollout, so worker start-up and the first compilation do not count.
+    """
+    import time
+
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class ProgressLog(BaseCallback):
+        def _on_training_start(self) -> None:
+            self._t_start = self._t_last = time.time()
+            self._warm = None  # (time, steps) at the end of the first rollout
+            self._n_evals = len(eval_cb.evaluations_timesteps)
+
+        def _on_rollout_end(self) -> None:
+            if self._warm is None:
+                self._warm = (time.time(), self.num_timesteps)
+
+        def _on_step(self) -> bool:
+            now = time.time()
+            new_eval = len(eval_cb.evaluations_timesteps) > self._n_evals
+            if new_eval or now - self._t_last >= every_s:
+                self._n_evals = len(eval_cb.evaluations_timesteps)
+                self._t_last = now
+                print(self.line(now), flush=True)
+            return True
+
+        def line(self, now: float) -> str:
+            done = self.num_timesteps
+            text = f"steps {done:,}/{total:,} ({100 * done / max(total, 1):.0f}%)"
+            if self._warm is not None and now > self._warm[0] and done > self._warm[1]:
+                rate = (done - self._warm[1]) / (now - self._warm[0])
+                text += f", {rate:.0f} steps/s, about {(total - done) / rate / 60:.0f} min left"
+            else:
+                text += f", starting up ({now - self._t_start:.0f} s)"
+            if eval_cb.evaluations_timesteps:
+                res = eval_cb.evaluations_results[-1]
+                text += (f", eval at {eval_cb.evaluations_timesteps[-1]:,}: return "
+                         f"{np.mean(res):.1f} +/- {np.std(res):.1f}")
+            return text
+
+    return ProgressLog()

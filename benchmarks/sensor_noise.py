@@ -12,7 +12,6 @@ largest absolute value, and how many estimates are more than 1° off: spikes tak
 from __future__ import annotations
 
 import argparse
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 
 import numpy as np
@@ -21,6 +20,7 @@ from tqdm import tqdm
 from biped_slope_env.params import DEFAULT_PARAMS
 from biped_slope_env.run import Simulation, run_episode
 from biped_slope_env.terrain import Terrain
+from biped_slope_env.workers import process_pool
 
 PAPER = Terrain([(0.22, 7.18)])
 NOISE_N = (0.0, 0.5, 1.0)  # touch-force noise std [N] (the threshold is 2 N)
@@ -47,7 +47,7 @@ def main() -> None:
     args = ap.parse_args()
     jobs = [(n, d, s, args.steps) for n in NOISE_N for d in DEBOUNCE_S
             for s in range(1, args.seeds + 1) if n > 0 or s == 1]  # noise-free: one is enough
-    with ProcessPoolExecutor(args.workers) as ex:
+    with process_pool(args.workers) as ex:
         rows = list(tqdm(ex.map(one, jobs), total=len(jobs), desc="episodes"))
     print("| touch noise [N] | debounce [ms] | episodes | falls | steps walked | "
           "estimates on slope | > 1° off | mean abs error [deg] | max abs error [deg] |")

@@ -9,13 +9,13 @@ slope estimate's error at every landing where both feet stand on the slope.
 from __future__ import annotations
 
 import argparse
-from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
 from biped_slope_env.params import DEFAULT_PARAMS
 from biped_slope_env.run import run_episode
 from biped_slope_env.terrain import Terrain
+from biped_slope_env.workers import process_pool
 
 ANGLES = (0.0, 3.0, 5.0, 7.18, 10.0, 15.0, 20.0, -3.0, -5.0, -7.18, -10.0)
 
@@ -37,7 +37,7 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=8)
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args()
-    with ProcessPoolExecutor(args.workers) as ex:
+    with process_pool(args.workers) as ex:
         rows = list(ex.map(one, [(a, args.steps) for a in ANGLES]))
     print("| slope [deg] | steps | fall | estimates on slope | max abs error [deg] | "
           "mean error [deg] | max support slip [mm/step] | saturated ticks |")

@@ -13,16 +13,13 @@ __version__ = "0.1.0"
 __all__ = [
     "DEFAULT_PARAMS", "Gains", "GaitParams", "Params", "RobotParams", "SimParams",
     "SLOPE_SETS", "Terrain", "parse_terrain", "sample_terrain", "slope_set",
-    "MAX_EPISODE_STEPS",
 ]
 _TERRAIN_NAMES = ("SLOPE_SETS", "Terrain", "parse_terrain", "sample_terrain", "slope_set")
 
-# 10 steps of T = 3 s with double support take about 34 s: 500 decisions of 0.1 s cover them
-MAX_EPISODE_STEPS = 500
-
+# no max_episode_steps: the env truncates at its own time limit, derived from the course length
+# and the episode's step period (BipedSlopeEnv, "Episode end")
 if "BipedSlope-v0" not in registry:
-    register(id="BipedSlope-v0", entry_point="biped_slope_env.env:BipedSlopeEnv",
-             max_episode_steps=MAX_EPISODE_STEPS)
+    register(id="BipedSlope-v0", entry_point="biped_slope_env.env:BipedSlopeEnv")
 
 
 def __getattr__(name: str):

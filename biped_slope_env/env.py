@@ -167,7 +167,9 @@ class BipedSlopeEnv(gym.Env):
     tilted beyond 45°, a body other than a sole touching the ground, or the simulation going
     unstable (non-finite state or MuJoCo's bad-acceleration warning; ``info["sim_unstable"]``).
     *Truncated* at the end of the course (``course_steps`` steps landed, default 10) or after
-    ``time_limit_s`` (default: enough for the course at the episode's step period).
+    ``time_limit_s`` (default: enough for the course at the episode's step period). This is the
+    one time limit: the registration adds no ``TimeLimit`` wrapper, so a longer course or a
+    slower gait gets the time it needs.
 
     ## Arguments
     ``gymnasium.make("BipedSlope-v0", **kwargs)``:
@@ -458,7 +460,7 @@ class BipedSlopeEnv(gym.Env):
             self._viewer.sync()
             return None
         if self._renderer is None:
-            self._renderer = mujoco.Renderer(p.model, self.height, self.width)
+            self._renderer = _offscreen_renderer(p.model, self.height, self.width)
             self._cam = mujoco.MjvCamera()
             self._cam.type = mujoco.mjtCamera.mjCAMERA_FREE
         self._follow(self._cam)
@@ -481,3 +483,21 @@ class BipedSlopeEnv(gym.Env):
             self._viewer.close()
             self._viewer = None
 
+
+def _offscreen_renderer(model, height: int, width: int):
+    """``mujoco.Renderer``, or a RuntimeError that says what to set when there is no OpenGL."""
+    import os
+    import warnings
+
+    import mujoco
+
+    try:
+        with warnings.catch_warnings():  # GLFW's own warnings say the same, less usefully
+            warnings.simplefilter("ignore")
+            return mujoco.Renderer(model, height, width)
+    except mujoco.FatalError as e:
+        gl = os.environ.get("MUJOCO_GL")
+        raise RuntimeError(
+            f"render_mode='rgb_array' could not create an OpenGL context (MUJOCO_GL="
+            f"{gl if gl else 'unset'}): on a machine without a display, set MUJOCO_GL=egl "
+            f"(or MUJOCO_GL=osmesa) before Python starts; MuJoCo said: {e}") from None

@@ -3,9 +3,7 @@ slope estimate and COG error over time, and a stick diagram."""
 
 from __future__ import annotations
 
-import os
 import pathlib
-import tempfile
 
 import matplotlib
 
@@ -14,6 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .env import GAIN_NAMES  # noqa: E402
+from .fileio import atomic_path  # noqa: E402
 from .params import DEFAULT_PARAMS  # noqa: E402
 from .plots import stick_diagram  # noqa: E402
 from .run import EpisodeLog  # noqa: E402
@@ -22,13 +21,10 @@ __all__ = ["write_all", "comparison_chart"]
 
 
 def _save(fig, path: pathlib.Path) -> pathlib.Path:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".png")
-    os.close(fd)
     fig.tight_layout(rect=(0, 0.12 if fig.legends else 0, 1, 1))
-    fig.savefig(tmp, dpi=110)
+    with atomic_path(path, suffix=".png") as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
-    os.chmod(tmp, 0o644)
-    os.replace(tmp, path)
     return path
 
 

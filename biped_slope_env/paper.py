@@ -12,6 +12,7 @@ import argparse
 import sys
 
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from .params import DEFAULT_PARAMS
@@ -35,10 +36,11 @@ def main(argv: list[str] | None = None) -> int:
     console = Console()
     with console.status(f"walking {args.steps} steps on {terrain} ..."):
         sim, log = run_episode(DEFAULT_PARAMS, terrain, steps=args.steps, record_every=20)
-    table = Table(title=f"Slope estimates on {terrain} (the controller never sees the ground)")
+    table = Table(title=escape(f"Slope estimates on {terrain} (the controller never sees the "
+                               "ground)"))
     for col in ("step", "landed x [m]", "estimate [deg]", "true [deg]", "error [deg]",
                 "both feet on slope", "support slip [mm]"):
-        table.add_column(col, justify="right")
+        table.add_column(escape(col), justify="right")  # "[m]" would be read as markup
     for t in log.truth:
         table.add_row(str(t.step), f"{t.landed_x_m:.3f}", f"{t.estimate_deg:.2f}",
                       f"{t.true_deg:.2f}", f"{t.error_deg:+.2f}", "yes" if t.both_on_slope else "",
@@ -47,7 +49,7 @@ def main(argv: list[str] | None = None) -> int:
     status = f"FELL ({log.fall_reason})" if log.fallen else "no fall"
     console.print(f"{log.steps} steps in {sim.plant.time:.1f} s simulated, {status}")
     for path in save_paper_figures(log, terrain, args.out):
-        console.print(f"wrote {path}")
+        console.print(f"wrote {escape(str(path))}")
     return 1 if log.fallen else 0
 
 

@@ -38,12 +38,12 @@ def stick_diagram(log: EpisodeLog, terrain: Terrain, every_s: float = 1.5, ax=No
         ax.plot(p[_LEG_L, 0], p[_LEG_L, 1], color=c, lw=1.0)
         ax.plot(p[_LEG_R, 0], p[_LEG_R, 1], color=c, lw=1.0, ls="--")
         ax.plot(p[[5, 6], 0], p[[5, 6], 1], color=c, lw=2.0)
-    xs, zs = terrain.polyline()
     x0 = min(p[:, 0].min() for p in log.sticks) - 0.1
     x1 = max(p[:, 0].max() for p in log.sticks) + 0.1
     xg = np.linspace(x0, x1, 400)
-    ax.fill_between(xg, [terrain.height(x) for x in xg], min(zs.min(), 0) - 0.05,
-                    color="0.8", zorder=0)
+    zg = np.array([terrain.height(x) for x in xg])
+    # the fill reaches just below the ground in view, not the lowest point of the whole terrain
+    ax.fill_between(xg, zg, zg.min() - 0.05, color="0.8", zorder=0)
     ax.set_aspect("equal")
     ax.set_xlim(x0, x1)
     ax.set_xlabel("x [m]")

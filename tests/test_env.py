@@ -13,6 +13,7 @@ from biped_slope_env.env import OBS_SIZE, OBSERVATION_STRUCTURE, REWARD_TERMS
 from biped_slope_env.params import DEFAULT_PARAMS
 from biped_slope_env.run import Simulation
 from biped_slope_env.terrain import Terrain, slope_set
+from biped_slope_env.workers import START_METHOD
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
@@ -30,7 +31,7 @@ def _rollout(env, n, seed=0, options=None, actions=None):
 
 
 def test_registration_both_ways():
-    assert gym.make("BipedSlope-v0").spec.max_episode_steps == biped_slope_env.MAX_EPISODE_STEPS
+    assert gym.make("BipedSlope-v0").spec.max_episode_steps is None  # the env's own time limit
     env = gym.make("biped_slope_env:BipedSlope-v0")
     assert env.observation_space.shape == (OBS_SIZE,)
     assert env.action_space.shape == (6,) and env.action_space.dtype == np.float32
@@ -77,7 +78,9 @@ def test_vector_envs_sync_async_and_subproc():
     ref = [_rollout(gym.make("BipedSlope-v0"), 15, seed=s) for s in (11, 12)]
     for mode in ("sync", "async"):
         # the module-qualified id imports the package in each worker process
-        venv = gym.make_vec("biped_slope_env:BipedSlope-v0", num_envs=2, vectorization_mode=mode)
+        # (async: workers started as every pool of the project is, never forked)
+        venv = gym.make_vec("biped_slope_env:BipedSlope-v0", num_envs=2, vectorization_mode=mode,
+                            vector_kwargs={"context": START_METHOD} if mode == "async" else {})
         obs, _ = venv.reset(seed=[11, 12])
         traj = [obs]
         for _ in range(15):

@@ -11,7 +11,9 @@ import yaml
 import evaluate
 import train
 from agents.constant import ConstantPolicy
-from agents.ppo import load_config
+from agents.policies import load_policy, policy_name
+from agents.ppo import load_config, restore_evaluations
+from agents.sb3 import PolicyError, SB3Policy
 from biped_slope_env.params import DEFAULT_PARAMS
 from biped_slope_env.run import run_episode
 from biped_slope_env.terrain import Terrain
@@ -58,7 +60,7 @@ def test_a_few_hundred_ppo_steps_save_a_model_that_evaluate_loads(tiny_run, tmp_
                         "paper", "--episodes", "1", "--out", str(out), "--no-plots"])
     assert rc == 0
     rows = json.loads((out / "results.json").read_text())
-    assert [r["policy"] for r in rows] == [evaluate.policy_name(str(tiny_run)), "baseline"]
+    assert [r["policy"] for r in rows] == [policy_name(str(tiny_run)), "baseline"]
 
 
 def test_baseline_through_evaluate_is_the_standalone_controller(tmp_path):
@@ -67,7 +69,8 @@ def test_baseline_through_evaluate_is_the_standalone_controller(tmp_path):
     assert rc == 0
     rows = json.loads((tmp_path / "results.json").read_text())
     # the documented schema
-    for key in evaluate.RESULT_KEYS:
+    for key in ("policy", "slope_set", "episodes", "success_rate", "success_ci95", "distance_m",
+                "distance_m_ci95", "slope_error_deg", "cog_rms_m", "torso_rms_deg", "energy_j"):
         assert key in rows[0], key
     assert len(rows[0]["success_ci95"]) == 2 and rows[0]["episodes"] == 1
     rec = rows[0]["records"][0]
@@ -86,10 +89,10 @@ def test_constant_policy_file_and_bad_files(tmp_path):
     assert evaluate.main(["--policy", f"constant:{bad}", "--out", str(tmp_path)]) == 2
     zipless = tmp_path / "model.zip"
     zipless.write_bytes(b"garbage")
-    with pytest.raises(evaluate.PolicyError, match="corrupted"):
-        evaluate.SB3Policy(str(zipless))
-    with pytest.raises(evaluate.PolicyError, match="no such"):
-        evaluate.SB3Policy(str(tmp_path / "missing.zip"))
+    with pytest.raises(PolicyError, match="corrupted"):
+        SB3Policy(str(zipless))
+    with pytest.raises(PolicyError, match="no such"):
+        SB3Policy(str(tmp_path / "missing.zip"))
 
 
 def test_rl_zoo_starts_training_from_our_yaml(tiny_config, tmp_path):
@@ -108,7 +111,7 @@ def test_residual_around_a_constant_is_saved_and_applied(tiny_config, tmp_path):
     assert train.main(["--timesteps", "64", "--n-envs", "1", "--out", str(out), "--config",
                        str(tiny_config), "--action-offset", str(const), "--eval-freq", "64",
                        "--eval-episodes", "1", "--no-progress"]) == 0
-    policy = evaluate.SB3Policy(str(out))
+    policy = SB3Policy(str(out))
     assert policy.offset.tolist() == [0.5, -0.5, 0, 0, 0.25, 0]
     import numpy as np
 
@@ -149,7 +152,7 @@ def test_evaluate_gives_a_model_the_observation_it_was_trained_with(tiny_config,
     assert train.main(["--timesteps", "64", "--n-envs", "1", "--out", str(out), "--config",
                        str(cfg), "--eval-freq", "64", "--eval-episodes", "1",
                        "--no-progress"]) == 0
-    policy = evaluate.load_policy(str(out))
+    policy = load_policy(str(out))
     assert policy.env_kwargs == {"controller_obs": True}
     assert policy.model.observation_space.shape == (42,)
     assert evaluate.main(["--policy", str(out), "--slope-set", "paper", "--exact", "--out",
@@ -185,7 +188,7 @@ def test_resume_keeps_the_earlier_evaluations_and_best_score(tiny_config, tmp_pa
     assert len(after[0]) > len(before[0])
     assert after[0][:len(before[0])] == before[0] and after[1][:len(before[1])] == before[1]
     resumed = types.SimpleNamespace()  # what a resumed EvalCallback starts from
-    train._restore_evaluations(resumed, out / "evaluations.npz")
+    restore_evaluations(resumed, out / "evaluations.npz")
     assert resumed.best_mean_reward == max(np.mean(r) for r in after[1])
     cfg = yaml.safe_load((out / "config.yml").read_text())
     assert "--resume" in cfg["command"] and len(cfg["earlier_commands"]) == 1

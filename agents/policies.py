@@ -1,0 +1,47 @@
+"""Policies from their command-line specs, and the job a benchmark worker runs.
+
+    baseline              the hand-tuned gains (zero residual)
+    constant:PATH         a fixed residual action from a JSON file (agents/constant.py)
+    PATH                  an SB3 PPO run folder or model .zip (agents/sb3.py)
+
+``run_job`` is what ``evaluate.py`` hands to its worker processes: it lives in an importable
+module so that a ``spawn``/``forkserver`` worker can find it, and each worker loads each policy
+itself, once (``load_policy`` is cached per process).
+"""
+
+from __future__ import annotations
+
+import functools
+
+from agents.baseline import BaselinePolicy
+from agents.constant import ConstantPolicy
+from agents.sb3 import PolicyError, SB3Policy
+from biped_slope_env.benchmark import EpisodeSpec, run_policy_episode
+
+__all__ = ["load_policy", "policy_name", "run_job", "PolicyError"]
+
+
+@functools.lru_cache(maxsize=64)
+def load_policy(spec: str):
+    """A policy from its command-line spec (cached per process)."""
+    if spec == "baseline":
+        return BaselinePolicy()
+    if spec.startswith("constant:"):
+        try:
+            return ConstantPolicy.load(spec.split(":", 1)[1])
+        except (FileNotFoundError, ValueError) as e:
+            raise PolicyError(str(e)) from None
+    return SB3Policy(spec)
+
+
+def policy_name(spec: str) -> str:
+    return load_policy(spec).name
+
+
+def run_job(args: tuple[str, EpisodeSpec, bool, bool]) -> dict:
+    """One scored episode: ``(policy spec, episode, record a series?, render a video?)``."""
+    spec_str, episode, record, video = args
+    policy = load_policy(spec_str)
+    norm = getattr(policy, "normalize_obs", None)
+    return run_policy_episode(policy, episode, normalize_obs=norm, record=record, video=video,
+                              env_kwargs=getattr(policy, "env_kwargs", None))

@@ -1,0 +1,92 @@
+"""One policy's episode on an ``EpisodeSpec``, scored.
+
+The policy sees only the env's observations; ground truth (the true slope under each landing,
+world positions) is read here, for scoring only.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from .suites import EpisodeSpec
+
+__all__ = ["run_policy_episode"]
+
+
+def run_policy_episode(policy, spec: EpisodeSpec, normalize_obs=None, record: bool = False,
+                       video: bool = False, env_kwargs: dict | None = None) -> dict[str, Any]:
+    """One episode of ``policy`` (anything with an SB3 ``predict``) on ``spec``; scored."""
+    import gymnasium as gym
+
+    from ..run import step_truth, stick_points
+
+    kwargs = {**(env_kwargs or {}), **spec.conditions}
+    if video:
+        kwargs.update(render_mode="rgb_array", width=480, height=270)
+    env = gym.make("BipedSlope-v0", **kwargs)
+    base = env.unwrapped
+    obs, info = env.reset(seed=spec.seed, options={"terrain": spec.terrain})
+    sim = base.sim
+    support_start = sim.plant.sole_point("LR"[sim.walker.support])
+    n_rec, truths = 0, []
+    cog_sq, torso_sq, n = 0.0, 0.0, 0
+    series: dict[str, list] = {k: [] for k in ("t", "gains", "estimate_deg", "true_deg",
+                                                "cog_err_m", "torso_deg")}
+    sticks, frames = [], []
+    total = 0.0
+    while True:
+        o = obs if normalize_obs is None else normalize_obs(obs)
+        action, _ = policy.predict(o, deterministic=True)
+        obs, r, term, trunc, info = env.step(action)
+        total += r
+        w, p = sim.walker, sim.plant
+        if len(w.records) > n_rec:
+            n_rec = len(w.records)
+            truths.append(step_truth(sim, w.records[-1], support_start))
+            support_start = p.sole_point("LR"[w.support])
+        ex, ey = obs[25], obs[26]
+        cog_sq += ex * ex + ey * ey
+        torso_sq += math.degrees(float(p.data.qpos[2])) ** 2
+        n += 1
+        if record:
+            series["t"].append(p.time)
+            series["gains"].append(list(info["gains"].values()))
+            series["estimate_deg"].append(info["slope_estimate_deg"])
+            series["true_deg"].append(info["true_slope_deg"])
+            series["cog_err_m"].append((float(ex), float(ey)))
+            series["torso_deg"].append(math.degrees(float(p.data.qpos[2])))
+            sticks.append(stick_points(p))
+        if video:
+            frames.append(env.render())
+        if term or trunc:
+            break
+    env.close()
+    on_slope = [abs(t.error_deg) for t in truths if t.both_on_slope]
+    all_err = [abs(t.error_deg) for t in truths]
+    course = base.course_steps
+    out = {
+        "label": spec.label, "seed": spec.seed, "terrain": list(spec.terrain.segments),
+        "conditions": dict(spec.conditions),
+        "success": bool(info["steps_completed"] >= course and not info["fallen"]),
+        "fallen": bool(info["fallen"]), "fall_reason": info["fall_reason"],
+        "steps": int(info["steps_completed"]), "distance_m": float(info["distance_m"]),
+        "time_s": float(info["time_s"]), "return": float(total),
+        # estimate error at landings with both feet on the slope (all landings if none)
+        "slope_error_deg": float(np.mean(on_slope or all_err)) if (on_slope or all_err)
+        else float("nan"),
+        "estimates_deg": [t.estimate_deg for t in truths],
+        "cog_rms_m": math.sqrt(cog_sq / max(n, 1)),
+        "torso_rms_deg": math.sqrt(torso_sq / max(n, 1)),
+        "energy_j": float(info["energy_j"]),
+        "gains_mean": {k: float(v) for k, v in info["gains"].items()} if not record else
+        dict(zip(info["gains"], np.mean(series["gains"], axis=0).tolist(), strict=True)),
+    }
+    if record:
+        out["series"] = series
+        out["sticks"] = [s.tolist() for s in sticks]
+    if video:
+        out["frames"] = frames
+    return out

@@ -1,0 +1,66 @@
+"""The benchmark's statistics: a success rate's interval, paired tests, means with intervals."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import stats
+
+__all__ = ["METRICS", "wilson_interval", "paired_success", "mean_ci", "aggregate"]
+
+# per-episode measurements averaged per results row, each with its 95% half-width "<key>_ci95"
+METRICS = ("distance_m", "slope_error_deg", "cog_rms_m", "torso_rms_deg", "energy_j", "return")
+
+
+def wilson_interval(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """95% Wilson score interval of a success rate k/n."""
+    if n == 0:
+        return (float("nan"), float("nan"))
+    p = k / n
+    den = 1 + z * z / n
+    c = (p + z * z / (2 * n)) / den
+    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
+    return (max(0.0, c - h), min(1.0, c + h))
+
+
+def paired_success(records: list[dict], reference: list[dict]) -> dict:
+    """Exact McNemar test of two policies' successes on the same episodes.
+
+    ``wins``: episodes this policy completed and the reference did not; ``losses`` the
+    reverse. Under "neither is better" each discordant episode is a fair coin, so the two-sided
+    p-value is a binomial test of ``wins`` out of ``wins + losses``. Paired, this sees a
+    difference that two overlapping Wilson intervals cannot.
+    """
+    if [r["seed"] for r in records] != [r["seed"] for r in reference]:
+        raise ValueError("paired_success needs the same episodes for both policies")
+    wins = sum(a["success"] and not b["success"] for a, b in zip(records, reference, strict=True))
+    losses = sum(b["success"] and not a["success"]
+                 for a, b in zip(records, reference, strict=True))
+    p = stats.binomtest(wins, wins + losses).pvalue if wins + losses else 1.0
+    return {"wins": int(wins), "losses": int(losses), "p_value": float(p)}
+
+
+def mean_ci(values) -> tuple[float, float]:
+    """Mean of the finite values and the half-width of its 95% t interval (nan for one value)."""
+    v = np.asarray([x for x in values if np.isfinite(x)], dtype=float)
+    if len(v) == 0:
+        return float("nan"), float("nan")
+    if len(v) == 1:
+        return float(v[0]), float("nan")
+    half = stats.t.ppf(0.975, len(v) - 1) * v.std(ddof=1) / math.sqrt(len(v))
+    return float(v.mean()), float(half)
+
+
+def aggregate(policy: str, slope_set_name: str, records: list[dict]) -> dict:
+    """One results row: success rate with its 95% interval, and means with 95% half-widths."""
+    k = sum(r["success"] for r in records)
+    row = {"policy": policy, "slope_set": slope_set_name, "episodes": len(records),
+           "success_rate": k / len(records), "success_ci95": list(wilson_interval(k, len(records)))}
+    for key in METRICS:
+        mean, half = mean_ci([r[key] for r in records])
+        row[key] = mean
+        row[f"{key}_ci95"] = half
+    names = records[0]["gains_mean"].keys()
+    row["gains_mean"] = {g: float(np.mean([r["gains_mean"][g] for r in records])) for g in names}
+    return row

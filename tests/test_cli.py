@@ -1,0 +1,205 @@
+"""The command lines as a user meets them: clear one-line errors that leave nothing behind,
+worker pools that cannot deadlock, output that keeps its units, courses walked in full, and
+training progress that says what will run."""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import pathlib
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import yaml
+
+import evaluate
+import train
+from biped_slope_env.workers import START_METHOD, process_pool
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+def _tiny_config(path: pathlib.Path) -> pathlib.Path:
+    raw = yaml.safe_load((ROOT / "agents" / "ppo.yml").read_text())
+    raw["BipedSlope-v0"].update(n_envs=1, n_steps=64, batch_size=32, n_epochs=1,
+                                env_kwargs={"slope_set": "train"})
+    path.write_text(yaml.safe_dump(raw))
+    return path
+
+
+# --- bad input: one line on stderr, exit code 2, no run folder --------------------------------
+@pytest.mark.parametrize("extra, words", [
+    (["--config", "agents/nope.yml"], "no such config file"),
+    (["--eval-set", "valx"], "unknown slope set 'valx'"),
+    (["--action-offset", "models/nope.json"], "no such constant-gains file"),
+])
+def test_train_bad_input_is_one_line_and_leaves_no_folder(tmp_path, capsys, extra, words):
+    out = tmp_path / "run"
+    assert train.main(["--out", str(out), *extra]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error:") and words in err[0], err
+    assert not out.exists()
+
+
+def test_train_unknown_hyperparameter_is_one_line(tmp_path, capsys):
+    raw = yaml.safe_load((ROOT / "agents" / "ppo.yml").read_text())
+    raw["BipedSlope-v0"]["n_stepz"] = 64
+    cfg = tmp_path / "typo.yml"
+    cfg.write_text(yaml.safe_dump(raw))
+    assert train.main(["--out", str(tmp_path / "run"), "--config", str(cfg)]) == 2
+    assert "unknown PPO hyperparameter(s) n_stepz" in capsys.readouterr().err
+    assert not (tmp_path / "run").exists()
+
+
+@pytest.mark.parametrize("terrain", ["0.3:abc", "0.3", "0.5:3,0.4:2", "0.3:80"])
+def test_evaluate_malformed_terrain_is_one_line(tmp_path, capsys, terrain):
+    out = tmp_path / "res"
+    assert evaluate.main(["--terrain", terrain, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error:"), err
+    assert not out.exists()
+
+
+def test_video_without_opengl_says_what_to_set(tmp_path):
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM", "DISPLAY", "WAYLAND_DISPLAY")}
+    res = subprocess.run([sys.executable, "evaluate.py", "--video", "--out", str(tmp_path / "r")],
+                         cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
+    assert res.returncode == 2, res.stderr[-2000:]
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error:") and "MUJOCO_GL=egl" in lines[0]
+    assert not (tmp_path / "r").exists()
+
+
+# --- worker processes ----------------------------------------------------------------------
+def test_pools_and_vector_envs_never_fork():
+    assert START_METHOD in ("forkserver", "spawn")
+    with process_pool(1) as ex:
+        assert ex._mp_context.get_start_method() == START_METHOD
+    from agents.ppo import make_vec_env
+
+    venv = make_vec_env({"slope_set": "flat"}, 2, seed=0)
+    try:
+        assert {type(p).__name__ for p in venv.processes} <= {"ForkServerProcess",
+                                                              "SpawnProcess"}
+    finally:
+        venv.close()
+
+
+def test_evaluate_with_two_workers_and_two_sb3_models_finishes(tmp_path):
+    """The shape that hung (issue 11): the parent loads SB3 models (torch threads running),
+    then starts the worker pool."""
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    import biped_slope_env  # noqa: F401
+
+    models = []
+    for seed in (0, 1):
+        venv = DummyVecEnv([lambda: gym.make("BipedSlope-v0")])
+        path = tmp_path / f"m{seed}.zip"
+        PPO("MlpPolicy", venv, n_steps=64, seed=seed, device="cpu").save(str(path))
+        venv.close()
+        models.append(str(path))
+    out = tmp_path / "res"
+    cmd = [sys.executable, "evaluate.py", "--policy", models[0], "--policy", models[1],
+           "--policy", "baseline", "--slope-set", "flat", "--exact", "--episodes", "2",
+           "--steps", "2", "--workers", "2", "--no-plots", "--out", str(out)]
+    res = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr[-2000:]
+    rows = json.loads((out / "results.json").read_text())
+    assert [r["episodes"] for r in rows] == [2, 2, 2]
+
+
+# --- what evaluate writes and prints -------------------------------------------------------
+@pytest.fixture(scope="module")
+def short_eval(tmp_path_factory):
+    """The baseline on a custom ground over a 3-step course, with plots."""
+    out = tmp_path_factory.mktemp("short")
+    buf_out, buf_err = io.StringIO(), io.StringIO()
+    import contextlib
+
+    with contextlib.redirect_stdout(buf_out), contextlib.redirect_stderr(buf_err):
+        rc = evaluate.main(["--terrain", "0.25:-4,0.6:5", "--steps", "3", "--episodes", "2",
+                            "--seed", "3", "--out", str(out)])
+    assert rc == 0
+    return out, buf_out.getvalue(), buf_err.getvalue()
+
+
+def test_steps_sets_the_course_and_unreached_ground_is_named(short_eval):
+    out, _, err = short_eval
+    episodes = json.loads((out / "episodes.json").read_text())
+    assert all(e["steps"] == 3 and e["success"] for e in episodes)
+    assert all(e["conditions"]["course_steps"] == 3 for e in episodes)
+    # 3 steps reach about 0.3 m: the +5 deg segment from 0.6 m is never walked, and said so
+    assert "the 5 deg segment from 0.6 m starts beyond" in err and "--steps 9" in err
+    assert "-4 deg segment" not in err
+
+
+def test_results_files_manifest_and_the_wrote_line(short_eval):
+    out, stdout, _ = short_eval
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["seed"] == 3 and "--steps" in manifest["argv"]
+    assert manifest["versions"]["mujoco"] and manifest["date_utc"]
+    for name in ("results.json", "results.csv", "results.md", "episodes.json", "manifest.json",
+                 "comparison.png", "stick_baseline.png"):
+        assert (out / name).exists() and name in manifest["files"], name
+        assert name in stdout.replace("\n", ""), name  # the "wrote ..." line names it
+    import csv
+
+    rows = list(csv.DictReader(io.StringIO((out / "results.csv").read_text())))
+    result = json.loads((out / "results.json").read_text())[0]
+    assert "success_ci95" not in rows[0]  # the old, always-empty column
+    assert float(rows[0]["success_ci95_low"]) == pytest.approx(result["success_ci95"][0])
+    assert float(rows[0]["distance_m_ci95"]) == pytest.approx(result["distance_m_ci95"])
+    assert float(rows[0]["cog_rms_m"]) == pytest.approx(result["cog_rms_m"])
+
+
+def test_console_table_keeps_its_units():
+    from rich.console import Console
+
+    from biped_slope_env.benchmark import console_table
+
+    row = {"policy": "p", "slope_set": "s", "episodes": 1, "success_rate": 1.0,
+           "success_ci95": [0.2, 1.0], "distance_m": 0.97, "slope_error_deg": 0.1,
+           "cog_rms_m": 0.0099, "torso_rms_deg": 0.6, "energy_j": 180.0}
+    buf = io.StringIO()
+    Console(file=buf, width=250).print(console_table([row], "t [x]"))
+    text = buf.getvalue()
+    for unit in ("distance [m]", "slope err [deg]", "COG RMS [cm]", "energy [J]", "t [x]"):
+        assert unit in text, unit
+    assert "0.99" in text  # the COG RMS in cm, as its header says
+
+
+def test_stick_diagram_ground_fill_stays_near_the_ground_in_view():
+    from biped_slope_env.plots import stick_diagram
+    from biped_slope_env.run import EpisodeLog
+    from biped_slope_env.terrain import Terrain
+
+    # a robot near x = 0 over a ground that drops 1.7 m far beyond the plotted range
+    sticks = [np.column_stack([np.linspace(-0.1, 0.3, 12), np.linspace(0.0, 0.5, 12)])]
+    fig = stick_diagram(EpisodeLog(t=[0.0], sticks=sticks), Terrain([(1.1, -20.0)]))
+    fill = fig.axes[0].collections[0]
+    z_min = min(p.vertices[:, 1].min() for p in fill.get_paths())
+    assert z_min > -0.1, z_min
+
+
+# --- training says what will run -----------------------------------------------------------
+def test_train_rounds_up_to_whole_rollouts_and_logs_progress_without_a_terminal(tmp_path):
+    cfg = _tiny_config(tmp_path / "tiny.yml")
+    out = tmp_path / "run"
+    cmd = [sys.executable, "train.py", "--timesteps", "100", "--n-envs", "1", "--out", str(out),
+           "--config", str(cfg), "--eval-freq", "64", "--eval-episodes", "1",
+           "--log-every-s", "1000"]
+    res = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
+    assert "running 128 steps (to 128), not 100" in res.stdout
+    # stdout is a pipe: progress lines, one after each evaluation, with the real total
+    lines = [ln for ln in res.stdout.splitlines() if ln.startswith("steps ")]
+    assert lines and all("/128 " in ln for ln in lines), res.stdout
+    assert "eval at 64" in lines[0]
+    assert json.loads((out / "summary.json").read_text())["timesteps"] == 128
