@@ -185,7 +185,8 @@ def main(argv=None) -> int:
         if "series" in rec:
             recorded.setdefault(name, rec)
         if "frames" in rec:
-            written.append(_write_video(out / "episode.mp4", rec.pop("frames")))
+            written.append(_write_video(out / "episode.mp4", rec.pop("frames"),
+                                        rec.pop("video_fps")))
         per_episode.append({"policy": name, "slope_set": set_name,
                             **{k: v for k, v in rec.items() if k not in ("series", "sticks")}})
     for p, name in zip(specs, names, strict=True):
@@ -208,11 +209,11 @@ def main(argv=None) -> int:
     return 0
 
 
-def _write_video(path: pathlib.Path, frames) -> pathlib.Path:
+def _write_video(path: pathlib.Path, frames, fps: float) -> pathlib.Path:
     import imageio.v2 as imageio
 
     with atomic_path(path, suffix=".mp4") as tmp:
-        imageio.mimsave(tmp, frames, fps=10)
+        imageio.mimsave(tmp, frames, fps=fps)
     return path
 
 

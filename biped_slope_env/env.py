@@ -15,39 +15,61 @@ import numpy as np
 from gymnasium import spaces
 
 from .controller.walker import Phase, Walker
-from .params import DEFAULT_PARAMS, Params
+from .params import DEFAULT_PARAMS, TUNABLE_GAINS, Params
 from .run import Simulation
 from .terrain import MAX_ANGLE_DEG, TRAIN_ANGLE_DEG, Terrain, sample_terrain
 from .terrain import slope_set as _slope_set
 
-__all__ = ["BipedSlopeEnv", "GAIN_NAMES", "OBSERVATION_STRUCTURE",
+__all__ = ["BipedSlopeEnv", "GAIN_NAMES", "OBSERVATION_STRUCTURE", "observation_field",
            "CONTROLLER_OBSERVATION_STRUCTURE", "OBS_SIZE", "CONTROLLER_OBS_SIZE", "REWARD_TERMS",
            "CONDITIONS"]
 
-GAIN_NAMES = ("k1", "k2", "k3", "k4", "k5", "omega_ref_rad_s")
+# the action's entries: residuals on these gains (params.TUNABLE_GAINS, fields of Gains)
+GAIN_NAMES = TUNABLE_GAINS
 
+
+def _layout(fields: tuple[tuple[str, int], ...], start: int = 0) -> dict[str, tuple[int, int]]:
+    """name -> (first index, length) of fields laid end to end from ``start``."""
+    out, i = {}, start
+    for name, n in fields:
+        out[name] = (i, n)
+        i += n
+    return out
+
+
+# the observation, in order: (name, length); the layout below is derived from it, and
+# _observation writes each field by name
+OBSERVATION_FIELDS = (
+    ("joint_angles_rad", 6),  # encoders, physical order L hip, knee, ankle, R hip, knee, ankle
+    ("joint_velocities_rad_s", 6),
+    ("touch", 4),  # 1.0 when on: L toe, L heel, R toe, R heel
+    ("support_leg", 1),  # 0 left, 1 right
+    ("phase", 4),  # one-hot: settle, swing, arc (toe/heel contact), double support
+    ("swing_clock", 1),  # time into the swing / T
+    ("slope_estimate_rad", 1),  # the controller's estimate of the support plane
+    ("tip_error_m", 2),  # swing-tip reference - response (x, y), controller's frame
+    ("cog_error_m", 2),  # COG target - response (x, y)
+    ("torso_error_rad", 1),  # θ3^d - θ3
+    ("foot_error_rad", 1),  # θ6^d - θ6
+    ("gains_log_ratio", len(GAIN_NAMES)),  # log_r(gain / hand-tuned) in force (= last action)
+)
 # name -> (first index, length): the observation layout
-OBSERVATION_STRUCTURE = {
-    "joint_angles_rad": (0, 6),  # encoders, physical order L hip, knee, ankle, R hip, knee, ankle
-    "joint_velocities_rad_s": (6, 6),
-    "touch": (12, 4),  # 1.0 when on: L toe, L heel, R toe, R heel
-    "support_leg": (16, 1),  # 0 left, 1 right
-    "phase": (17, 4),  # one-hot: settle, swing, arc (toe/heel contact), double support
-    "swing_clock": (21, 1),  # time into the swing / T
-    "slope_estimate_rad": (22, 1),  # the controller's estimate of the support plane
-    "tip_error_m": (23, 2),  # swing-tip reference - response (x, y), controller's frame
-    "cog_error_m": (25, 2),  # COG target - response (x, y)
-    "torso_error_rad": (27, 1),  # θ3^d - θ3
-    "foot_error_rad": (28, 1),  # θ6^d - θ6
-    "gains_log_ratio": (29, 6),  # log_r(gain / hand-tuned) of the gains in force (= last action)
-}
-OBS_SIZE = sum(n for _, n in OBSERVATION_STRUCTURE.values())
+OBSERVATION_STRUCTURE = _layout(OBSERVATION_FIELDS)
+OBS_SIZE = sum(n for _, n in OBSERVATION_FIELDS)
 # with controller_obs=True: what the controller itself knows beyond that, appended
-CONTROLLER_OBSERVATION_STRUCTURE = {
-    "step_period_s": (OBS_SIZE, 1),  # the controller's own gait period T [s]
-    "dob_disturbance": (OBS_SIZE + 1, 6),  # the DOB's disturbance estimates / torque limits
-}
-CONTROLLER_OBS_SIZE = OBS_SIZE + sum(n for _, n in CONTROLLER_OBSERVATION_STRUCTURE.values())
+CONTROLLER_OBSERVATION_FIELDS = (
+    ("step_period_s", 1),  # the controller's own gait period T [s]
+    ("dob_disturbance", 6),  # the DOB's disturbance estimates / torque limits
+)
+CONTROLLER_OBSERVATION_STRUCTURE = _layout(CONTROLLER_OBSERVATION_FIELDS, OBS_SIZE)
+CONTROLLER_OBS_SIZE = OBS_SIZE + sum(n for _, n in CONTROLLER_OBSERVATION_FIELDS)
+_OBS_SLICES = {name: slice(i, i + n) for name, (i, n) in
+               (OBSERVATION_STRUCTURE | CONTROLLER_OBSERVATION_STRUCTURE).items()}
+
+
+def observation_field(obs: np.ndarray, name: str) -> np.ndarray:
+    """One named field of an observation (``OBSERVATION_STRUCTURE`` and the controller's)."""
+    return obs[..., _OBS_SLICES[name]]
 
 REWARD_TERMS = ("progress", "alive", "torso", "cog", "energy", "action_rate", "fall")
 DEFAULT_REWARD_WEIGHTS = {
@@ -199,7 +221,7 @@ class BipedSlopeEnv(gym.Env):
       leave the observation layout and the distribution as they were).
     """
 
-    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}  # per instance: below
 
     def __init__(self, slope_set: str = "train", train_angle_deg=TRAIN_ANGLE_DEG,
                  decision_period_s: float = 0.1,
@@ -226,6 +248,8 @@ class BipedSlopeEnv(gym.Env):
             raise ValueError(f"decision_period_s = {decision_period_s!r}: must be in [{dt}, 5] s")
         self.n_ticks = max(1, int(round(decision_period_s / dt)))
         self.decision_period_s = self.n_ticks * dt
+        # one frame per decision: a video plays in real time
+        self.metadata = {**type(self).metadata, "render_fps": 1.0 / self.decision_period_s}
         if not (isinstance(gain_ratio, (int, float)) and 1.0 < gain_ratio <= 100.0):
             raise ValueError(f"gain_ratio = {gain_ratio!r}: must be in (1, 100]")
         self.gain_ratio = float(gain_ratio)
@@ -273,8 +297,7 @@ class BipedSlopeEnv(gym.Env):
         n_obs = CONTROLLER_OBS_SIZE if controller_obs else OBS_SIZE
         self.action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
         self.observation_space = spaces.Box(-np.inf, np.inf, (n_obs,), np.float32)
-        g = params.gains
-        self._hand = np.array([g.k1, g.k2, g.k3, g.k4, g.k5, g.omega_ref_rad_s])
+        self._hand = np.array([getattr(params.gains, n) for n in GAIN_NAMES])
         self.sim = Simulation(params)
         self._renderer = None
         self._viewer = None
@@ -312,11 +335,10 @@ class BipedSlopeEnv(gym.Env):
                              cond["encoder_noise_rad"], cond["touch_noise_n"])
         sim.reset(terrain)
         g = params.gait
-        limit = self.time_limit_s or g.settle_s + self.course_steps * (g.T_s + g.double_support_s
-                                                                       + max(1.0, 0.5 * g.T_s))
+        limit = self.time_limit_s or g.course_time_limit_s(self.course_steps)
         self._action[:] = 0.0
         self._episode = dict(terrain=terrain, conditions=cond, time_limit_s=limit,
-                             hip_x0=float(sim.plant.data.qpos[0]), energy_j=0.0, clipped=0,
+                             hip_x0=sim.plant.hip_x_m(), energy_j=0.0, clipped=0,
                              steps=0)
         self._apply_gains(self._action)
         return self._observation(), self._info({t: 0.0 for t in REWARD_TERMS})
@@ -340,8 +362,7 @@ class BipedSlopeEnv(gym.Env):
     def _apply_gains(self, a: np.ndarray) -> None:
         k = self._hand * self.gain_ratio ** a
         w = self.sim.walker
-        w.set_gains(replace(w.params.gains, k1=k[0], k2=k[1], k3=k[2], k4=k[3], k5=k[4],
-                            omega_ref_rad_s=k[5]))
+        w.set_gains(replace(w.params.gains, **dict(zip(GAIN_NAMES, k, strict=True))))
         self._gains = k
 
     def step(self, action):
@@ -353,7 +374,7 @@ class BipedSlopeEnv(gym.Env):
         self._apply_gains(a)
         sim, ep = self.sim, self._episode
         plant = sim.plant
-        hip_x = float(plant.data.qpos[0])
+        hip_x = plant.hip_x_m()
         work0 = sim.walker.dob.work
         fallen = sim.run(self.n_ticks)
         energy = sim.walker.dob.work - work0
@@ -363,9 +384,9 @@ class BipedSlopeEnv(gym.Env):
             plant.reset()
         w = self.reward_weights
         ex, ey = self._cog_err()
-        pitch = float(plant.data.qpos[2])
+        pitch = plant.torso_pitch_rad()
         terms = {
-            "progress": w["progress"] * (float(plant.data.qpos[0]) - hip_x) * (not unstable),
+            "progress": w["progress"] * (plant.hip_x_m() - hip_x) * (not unstable),
             "alive": w["alive"] * (not fallen),
             "torso": -w["torso"] * pitch * pitch,
             "cog": -w["cog"] * math.hypot(ex, ey) / 0.01,
@@ -392,23 +413,27 @@ class BipedSlopeEnv(gym.Env):
     def _observation(self) -> np.ndarray:
         sim = self.sim
         w, p = sim.walker, sim.plant
-        o = self._obs
+        o, f = self._obs, _OBS_SLICES
         q, qd, touch = (p.q, p.qd, p.touch) if sim._rng is None else (
             sim._q_noisy, sim._qd_noisy, sim._touch_noisy)
-        o[0:6] = q
-        o[6:12] = qd
-        o[12:16] = touch > w.touch_threshold
-        o[16] = w.support
-        o[17:21] = 0.0
-        o[17 + int(w.phase)] = 1.0
-        o[21] = w.swing_clock
-        o[22] = w.alpha
-        o[23:29] = w.tracking_errors()
-        o[29:35] = self._action
+        o[f["joint_angles_rad"]] = q
+        o[f["joint_velocities_rad_s"]] = qd
+        o[f["touch"]] = touch > w.touch_threshold
+        o[f["support_leg"]] = w.support
+        phase = o[f["phase"]]
+        phase[:] = 0.0
+        phase[int(w.phase)] = 1.0
+        o[f["swing_clock"]] = w.swing_clock
+        o[f["slope_estimate_rad"]] = w.alpha
+        e = w.tracking_errors()
+        o[f["tip_error_m"]] = e[0:2]
+        o[f["cog_error_m"]] = e[2:4]
+        o[f["torso_error_rad"]] = e[4]
+        o[f["foot_error_rad"]] = e[5]
+        o[f["gains_log_ratio"]] = self._action
         if self.controller_obs:
-            (i_t, _), (i_d, n_d) = CONTROLLER_OBSERVATION_STRUCTURE.values()
-            o[i_t] = w.params.gait.T_s
-            o[i_d:i_d + n_d] = w.dob.tau_hat / w.dob.limits
+            o[f["step_period_s"]] = w.params.gait.T_s
+            o[f["dob_disturbance"]] = w.dob.tau_hat / w.dob.limits
         if not np.all(np.isfinite(o)):
             np.nan_to_num(o, copy=False, nan=0.0, posinf=0.0, neginf=0.0)
         return o.copy()
@@ -422,7 +447,7 @@ class BipedSlopeEnv(gym.Env):
             "true_slope_deg": p.terrain.angle_deg(sup_x),
             "fallen": sim.fallen,
             "fall_reason": sim.fall_reason,
-            "distance_m": float(p.data.qpos[0]) - ep["hip_x0"],
+            "distance_m": p.hip_x_m() - ep["hip_x0"],
             "steps_completed": len(w.records),
             "time_s": p.time,
             "gains": dict(zip(GAIN_NAMES, map(float, self._gains), strict=True)),

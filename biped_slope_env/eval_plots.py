@@ -62,8 +62,7 @@ def _timeseries(name: str, rec: dict):
     s = rec["series"]
     t = np.asarray(s["t"])
     fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
-    g = DEFAULT_PARAMS.gains
-    hand = np.array([g.k1, g.k2, g.k3, g.k4, g.k5, g.omega_ref_rad_s])
+    hand = np.array([getattr(DEFAULT_PARAMS.gains, n) for n in GAIN_NAMES])
     gains = np.asarray(s["gains"]) / hand
     for i, n in enumerate(GAIN_NAMES):
         axes[0].plot(t, gains[:, i], label=n)

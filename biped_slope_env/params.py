@@ -136,6 +136,15 @@ class GaitParams:
             self, ("H_m", "double_support_s", "settle_s", "blend_s"), allow_zero=True
         )
 
+    def course_time_limit_s(self, steps: int) -> float:
+        """Time allowed for a course of ``steps`` steps: the settle, then per step the swing,
+        double support and a margin for hovering and descending (max(1 s, T/2)).
+
+        The one time limit: the env truncates at it, and ``run_episode`` stops there.
+        """
+        return self.settle_s + steps * (self.T_s + self.double_support_s
+                                        + max(1.0, 0.5 * self.T_s))
+
 
 @dataclass(frozen=True)
 class Gains:
@@ -162,6 +171,10 @@ class Gains:
     @property
     def k(self) -> tuple[float, float, float, float, float]:
         return (self.k1, self.k2, self.k3, self.k4, self.k5)
+
+
+# the gains the env's actions retune, in action order (env.GAIN_NAMES): a field of Gains each
+TUNABLE_GAINS = ("k1", "k2", "k3", "k4", "k5", "omega_ref_rad_s")
 
 
 @dataclass(frozen=True)

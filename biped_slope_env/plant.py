@@ -12,8 +12,11 @@
 - The ground: one box per terrain segment (``terrain.MAX_SEGMENTS + 1`` pre-allocated), moved
   and resized by ``set_terrain`` between episodes without recompiling.
 
-The plant exposes what the real robot's sensors give (``sensors()``: encoders, joint velocities,
-touch forces) and ground truth for scoring (``truth``); the controller sees only the former.
+The plant exposes what the real robot's sensors give (``q``, ``qd``: encoders and joint
+velocities, physical order; ``touch``: the four touch forces), the motors' inputs (``ctrl``),
+and, for scoring and fall detection only, named ground-truth accessors in the manner of
+dm_control's ``Physics`` (``hip_x_m()``, ``hip_z_m()``, ``torso_pitch_rad()``,
+``sole_point(side)``, ``non_foot_ground_contact()``). The controller sees only the former.
 """
 
 from __future__ import annotations
@@ -203,6 +206,8 @@ class Plant:
             i for i in range(m.ngeom) if m.body_rootid[m.geom_bodyid[i]] == self.torso_id
         )
         self.sole_site = {s: m.site(f"{s}_sole_pt").id for s in "LR"}
+        self._root_x, self._root_z, self._root_pitch = (
+            int(m.jnt_qposadr[m.joint(j).id]) for j in ("root_x", "root_z", "root_pitch"))
         sd = self.data.sensordata
         self.q = sd[0:6]  # views into sensordata: joint angles [rad]
         self.qd = sd[6:12]  # joint velocities [rad/s]
@@ -279,6 +284,18 @@ class Plant:
         return float(self.data.time)
 
     # --- ground truth (never given to the controller) ---------------------------------------
+    def hip_x_m(self) -> float:
+        """World x of the hip (the floating base) [m]."""
+        return float(self.data.qpos[self._root_x])
+
+    def hip_z_m(self) -> float:
+        """World height of the hip [m]."""
+        return float(self.data.qpos[self._root_z])
+
+    def torso_pitch_rad(self) -> float:
+        """The torso's true pitch from upright [rad] (positive leaning back)."""
+        return float(self.data.qpos[self._root_pitch])
+
     def sole_point(self, side: str) -> tuple[float, float]:
         p = self.data.site_xpos[self.sole_site[side]]
         return float(p[0]), float(p[2])

@@ -16,7 +16,8 @@ from .params import DEFAULT_PARAMS, Params
 from .plant import Plant
 from .terrain import Terrain
 
-__all__ = ["Simulation", "EpisodeLog", "StepTruth", "run_episode", "FALL_HIP_HEIGHT_M",
+__all__ = ["Simulation", "EpisodeLog", "StepTruth", "LandingTracker", "run_episode",
+           "FALL_HIP_HEIGHT_M",
            "FALL_TILT_RAD", "STICK_POINTS", "step_truth", "stick_points"]
 
 # world points drawn as the stick figure: (body or site name, kind)
@@ -143,7 +144,7 @@ class Simulation:
     def check_fall(self) -> bool:
         """Ground truth: hip height above the ground below it, torso tilt, body contact."""
         p = self.plant
-        hx, hz, pitch = p.data.qpos[0], p.data.qpos[1], p.data.qpos[2]
+        hx, hz, pitch = p.hip_x_m(), p.hip_z_m(), p.torso_pitch_rad()
         reason = ""
         if p.is_unstable():
             reason = "simulation unstable"
@@ -158,6 +159,30 @@ class Simulation:
         return self.fallen
 
 
+class LandingTracker:
+    """Ground truth at each landing of ``sim``'s walker, as the landings happen (scoring only).
+
+    Call ``update()`` after every tick (or decision); ``truths`` holds one ``StepTruth`` per
+    landing, with the support foot's slip measured since the previous landing.
+    """
+
+    def __init__(self, sim: Simulation) -> None:
+        self.sim = sim
+        self.truths: list[StepTruth] = []
+        self._seen = len(sim.walker.records)
+        self._support_start = sim.plant.sole_point("LR"[sim.walker.support])
+
+    def update(self) -> bool:
+        """Record a landing if one happened since the last call; True if so."""
+        w = self.sim.walker
+        if len(w.records) <= self._seen:
+            return False
+        self._seen = len(w.records)  # a landing: the roles have just swapped
+        self.truths.append(step_truth(self.sim, w.records[-1], self._support_start))
+        self._support_start = self.sim.plant.sole_point("LR"[w.support])
+        return True
+
+
 def run_episode(params: Params = DEFAULT_PARAMS, terrain: Terrain | None = None,
                 steps: int = 10, max_time_s: float | None = None, record_every: int = 0,
                 sim: Simulation | None = None,
@@ -166,15 +191,14 @@ def run_episode(params: Params = DEFAULT_PARAMS, terrain: Terrain | None = None,
     sim = sim or Simulation(params, terrain)
     if sim.plant.terrain is not terrain and terrain is not None:
         sim.reset(terrain)
-    g = params.gait
     if max_time_s is None:
-        max_time_s = g.settle_s + steps * (g.T_s + g.double_support_s + 2.0)
+        max_time_s = params.gait.course_time_limit_s(steps)
     log = EpisodeLog()
-    w, p = sim.walker, sim.plant
+    w = sim.walker
     limits = w.dob.limits
     n = int(round(max_time_s / params.sim.dt_s))
-    n_rec = 0
-    support_start = p.sole_point("LR"[w.support])
+    landings = LandingTracker(sim)
+    log.truth = landings.truths
     for i in range(n):
         tau = sim.tick()
         np.maximum(log.max_abs_tau, np.abs(tau), out=log.max_abs_tau)
@@ -184,11 +208,8 @@ def run_episode(params: Params = DEFAULT_PARAMS, terrain: Terrain | None = None,
             break
         if record_every and i % record_every == 0:
             _record(log, sim, tau)
-        if len(w.records) > n_rec:  # a landing: the roles have just swapped
-            n_rec = len(w.records)
-            log.truth.append(step_truth(sim, w.records[-1], support_start))
-            support_start = p.sole_point("LR"[w.support])
-        if n_rec >= steps:
+        landings.update()
+        if len(landings.truths) >= steps:
             break
     log.fallen, log.fall_reason, log.steps = sim.fallen, sim.fall_reason, len(w.records)
     return sim, log
@@ -223,7 +244,7 @@ def _record(log: EpisodeLog, sim: Simulation, tau: np.ndarray) -> None:
     log.t.append(p.data.time)
     log.q.append(p.q.copy())
     log.tau.append(tau.copy())
-    log.hip.append((p.data.qpos[0], p.data.qpos[1]))
+    log.hip.append((p.hip_x_m(), p.hip_z_m()))
     log.soles.append((*p.sole_point("L"), *p.sole_point("R")))
     log.cog.append(k.cog.copy())
     log.cog_target.append((w.sx_d, w.sy_d))

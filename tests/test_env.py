@@ -9,7 +9,13 @@ from gymnasium.utils.env_checker import check_env
 
 import biped_slope_env  # noqa: F401  (registers BipedSlope-v0)
 from agents.ppo import load_config
-from biped_slope_env.env import OBS_SIZE, OBSERVATION_STRUCTURE, REWARD_TERMS
+from biped_slope_env.env import (
+    CONTROLLER_OBSERVATION_STRUCTURE,
+    OBS_SIZE,
+    OBSERVATION_STRUCTURE,
+    REWARD_TERMS,
+    observation_field,
+)
 from biped_slope_env.params import DEFAULT_PARAMS
 from biped_slope_env.run import Simulation
 from biped_slope_env.terrain import Terrain, slope_set
@@ -35,7 +41,6 @@ def test_registration_both_ways():
     env = gym.make("biped_slope_env:BipedSlope-v0")
     assert env.observation_space.shape == (OBS_SIZE,)
     assert env.action_space.shape == (6,) and env.action_space.dtype == np.float32
-    assert sum(n for _, n in OBSERVATION_STRUCTURE.values()) == OBS_SIZE
 
 
 def test_gymnasium_and_sb3_checkers_pass():
@@ -172,13 +177,36 @@ def test_rendered_frame_shows_robot_and_ground():
     env.close()
 
 
-def test_controller_obs_appends_what_the_controller_knows_and_changes_nothing_else():
-    from biped_slope_env.env import CONTROLLER_OBSERVATION_STRUCTURE
+def test_observation_fields_hold_what_their_names_say():
+    """The structure is what the env builds (as Gymnasium's MuJoCo v5 envs check theirs)."""
+    env = gym.make("BipedSlope-v0", slope_set="paper", controller_obs=True)
+    env.reset(seed=0)
+    a = np.array([0.1, -0.2, 0.3, -0.4, 0.5, -0.6], np.float32)
+    for _ in range(25):  # into the first swing
+        obs, *_ = env.step(a)
+    sim = env.unwrapped.sim
+    w, p = sim.walker, sim.plant
+    f = lambda name: observation_field(obs, name)  # noqa: E731
+    np.testing.assert_array_equal(f("joint_angles_rad"), p.q.astype(np.float32))
+    np.testing.assert_array_equal(f("joint_velocities_rad_s"), p.qd.astype(np.float32))
+    np.testing.assert_array_equal(f("touch"), p.touch > w.touch_threshold)
+    assert f("support_leg")[0] == w.support
+    assert f("phase").tolist() == [float(i == int(w.phase)) for i in range(4)]
+    assert f("slope_estimate_rad")[0] == np.float32(w.alpha)
+    e = np.float32(w.tracking_errors())
+    np.testing.assert_array_equal(np.concatenate([f("tip_error_m"), f("cog_error_m"),
+                                                  f("torso_error_rad"), f("foot_error_rad")]), e)
+    np.testing.assert_array_equal(f("gains_log_ratio"), a)
+    assert f("step_period_s")[0] == np.float32(w.params.gait.T_s)
+    # every entry belongs to exactly one field
+    names = [*OBSERVATION_STRUCTURE, *CONTROLLER_OBSERVATION_STRUCTURE]
+    assert sum(f(n).size for n in names) == obs.size == env.observation_space.shape[0]
 
+
+def test_controller_obs_appends_what_the_controller_knows_and_changes_nothing_else():
     plain = gym.make("BipedSlope-v0", slope_set="paper", step_period_s=2.0)
     extra = gym.make("BipedSlope-v0", slope_set="paper", step_period_s=2.0, controller_obs=True)
     assert extra.observation_space.shape == (OBS_SIZE + 7,)
-    assert CONTROLLER_OBSERVATION_STRUCTURE["dob_disturbance"] == (OBS_SIZE + 1, 6)
     o1, _ = plain.reset(seed=0)
     o2, _ = extra.reset(seed=0)
     zero = np.zeros(6, np.float32)

@@ -81,3 +81,37 @@ def test_terrain_moves_without_recompiling_and_collides_where_it_says():
         d.qpos[0], d.qpos[1] = 1.5, terrain.height(1.5) + 0.398
         mujoco.mj_forward(m, d)
         assert d.ncon > 0
+
+
+_BLOCK = """
+import importlib.abc, sys
+class Block(importlib.abc.MetaPathFinder):
+    def __init__(self, names): self.names = names
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[0] in self.names:
+            raise ModuleNotFoundError(f"No module named {name!r} (blocked by the test)")
+sys.meta_path.insert(0, Block(BLOCKED))
+"""
+
+
+def test_controller_runs_without_gymnasium_and_mujoco_installed():
+    code = _BLOCK.replace("BLOCKED", repr({"gymnasium", "mujoco"})) + (
+        "import numpy as np\n"
+        "from biped_slope_env.params import DEFAULT_PARAMS\n"
+        "from biped_slope_env.controller.walker import Walker\n"
+        "w = Walker(DEFAULT_PARAMS)\n"
+        "tau = w.step(0.0, np.zeros(6), np.zeros(6), np.full(4, 10.0))\n"
+        "assert tau.shape == (6,) and np.all(np.isfinite(tau))\n")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert res.returncode == 0, res.stdout + res.stderr
+
+
+def test_plant_and_run_import_without_gymnasium():
+    code = _BLOCK.replace("BLOCKED", repr({"gymnasium"})) + (
+        "from biped_slope_env.params import DEFAULT_PARAMS\n"
+        "from biped_slope_env.run import run_episode\n"
+        "from biped_slope_env.terrain import Terrain\n"
+        "sim, log = run_episode(DEFAULT_PARAMS, Terrain([]), steps=1)\n"
+        "assert log.steps == 1 and not log.fallen\n")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert res.returncode == 0, res.stdout + res.stderr

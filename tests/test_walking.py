@@ -76,13 +76,13 @@ def test_single_slopes_walk_8_steps_with_good_estimates(angle, tol):
 
 def test_touch_debounce_changes_a_state_only_after_enough_ticks_in_a_row():
     """A sensor flips once its reading has disagreed ``need`` ticks in a row (1: the raw one)."""
-    s, touch = np.zeros(gait.N_STATE), np.zeros(4)
+    block, touch = np.zeros((len(gait.Touch), 4)), np.zeros(4)
     for need in (1, 4):
-        s[:] = 0.0
+        block[:] = 0.0
         history = []
         for f in [5.0, 0.0] + [5.0] * 4 + [0.0, 0.0, 5.0]:  # a spike, then a real touch
             touch[0] = f
-            history.append(gait._debounce(touch, 2.0, float(need), s)[0])
+            history.append(gait._debounce(touch, 2.0, float(need), block)[0])
         if need == 1:
             assert history == [1, 0, 1, 1, 1, 1, 0, 0, 1]
         else:  # the spike is ignored; the touch is seen on its 4th tick; short gaps are too

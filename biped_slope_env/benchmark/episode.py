@@ -21,7 +21,8 @@ def run_policy_episode(policy, spec: EpisodeSpec, normalize_obs=None, record: bo
     """One episode of ``policy`` (anything with an SB3 ``predict``) on ``spec``; scored."""
     import gymnasium as gym
 
-    from ..run import step_truth, stick_points
+    from ..env import observation_field
+    from ..run import LandingTracker, stick_points
 
     kwargs = {**(env_kwargs or {}), **spec.conditions}
     if video:
@@ -30,8 +31,8 @@ def run_policy_episode(policy, spec: EpisodeSpec, normalize_obs=None, record: bo
     base = env.unwrapped
     obs, info = env.reset(seed=spec.seed, options={"terrain": spec.terrain})
     sim = base.sim
-    support_start = sim.plant.sole_point("LR"[sim.walker.support])
-    n_rec, truths = 0, []
+    landings = LandingTracker(sim)
+    truths = landings.truths
     cog_sq, torso_sq, n = 0.0, 0.0, 0
     series: dict[str, list] = {k: [] for k in ("t", "gains", "estimate_deg", "true_deg",
                                                 "cog_err_m", "torso_deg")}
@@ -42,14 +43,11 @@ def run_policy_episode(policy, spec: EpisodeSpec, normalize_obs=None, record: bo
         action, _ = policy.predict(o, deterministic=True)
         obs, r, term, trunc, info = env.step(action)
         total += r
-        w, p = sim.walker, sim.plant
-        if len(w.records) > n_rec:
-            n_rec = len(w.records)
-            truths.append(step_truth(sim, w.records[-1], support_start))
-            support_start = p.sole_point("LR"[w.support])
-        ex, ey = obs[25], obs[26]
+        p = sim.plant
+        landings.update()
+        ex, ey = observation_field(obs, "cog_error_m")
         cog_sq += ex * ex + ey * ey
-        torso_sq += math.degrees(float(p.data.qpos[2])) ** 2
+        torso_sq += math.degrees(p.torso_pitch_rad()) ** 2
         n += 1
         if record:
             series["t"].append(p.time)
@@ -57,7 +55,7 @@ def run_policy_episode(policy, spec: EpisodeSpec, normalize_obs=None, record: bo
             series["estimate_deg"].append(info["slope_estimate_deg"])
             series["true_deg"].append(info["true_slope_deg"])
             series["cog_err_m"].append((float(ex), float(ey)))
-            series["torso_deg"].append(math.degrees(float(p.data.qpos[2])))
+            series["torso_deg"].append(math.degrees(p.torso_pitch_rad()))
             sticks.append(stick_points(p))
         if video:
             frames.append(env.render())
@@ -89,4 +87,5 @@ def run_policy_episode(policy, spec: EpisodeSpec, normalize_obs=None, record: bo
         out["sticks"] = [s.tolist() for s in sticks]
     if video:
         out["frames"] = frames
+        out["video_fps"] = float(base.metadata["render_fps"])
     return out

@@ -8,7 +8,7 @@ import pathlib
 __all__ = ["compiled_on_disk"]
 
 # what a first run costs to compile (numba, on this project's 2-core machine), said to the user
-COMPILE_NOTE = ("compiling the walking controller (numba, about 20 s, once: later runs load it "
+COMPILE_NOTE = ("compiling the walking controller (numba, about 10 s, once: later runs load it "
                 "from the cache)")
 
 

@@ -23,31 +23,52 @@ import math
 from numba import njit
 
 from .dob import dob_step
-from .kinematics import kin_views
-from .nullspace import joint_accel, null_space_vector
+from .gains import Gain
+from .kinematics import to_physical
+from .layout import Block, fields
+from .nullspace import Target, joint_accel, null_space_vector
 
-__all__ = ["joint_command"]
+__all__ = ["joint_command", "Const", "SCRATCH", "scratch_views"]
+
+# constants of one walker that the command needs (a workspace block)
+Const = fields("Const", (
+    "sole_center_m",  # sole centre ahead of the sole point [m]
+    "cog_step_m",  # the COG-x target moves at most this per tick [m]
+    "armature_kgm2",  # motor armature [kg m²]
+    "foot_inertia_kgm2",  # a foot alone about its ankle [kg m²]
+    "dob_inertia_scale",  # the DOB's nominal inertias / the model's (a mismatch condition)
+))
+
+# per-tick intermediate vectors (a workspace block)
+SCRATCH = Block("Scratch", ("xdd_cmd", 6), ("psi", 6), ("qdd", 6), ("qdd_phys", 6), ("Jn", 6))
+Scratch = SCRATCH.Views
+_S0, _S1 = SCRATCH.start, SCRATCH.stop
 
 
 @njit(cache=True)
-def joint_command(m, support, alpha, kin, ref, gains, targets, consts, perm, sign, qd_phys,
-                  dob_state, dob_scal, scratch):
-    """Torques for this tick, written into ``dob_state[TAU]``.
+def scratch_views(buf):
+    """A scratch block as ``Scratch``: ẍ_cmd, ψ, q̈_cmd (chain), q̈_cmd (physical), J_n."""
+    return Scratch(buf[_S0.xdd_cmd:_S1.xdd_cmd], buf[_S0.psi:_S1.psi], buf[_S0.qdd:_S1.qdd],
+                   buf[_S0.qdd_phys:_S1.qdd_phys], buf[_S0.Jn:_S1.Jn])
 
-    ``kin``: a ``ChainState.buf``; ``ref``: rows x, ẋ, ẍ of the task reference (3 × 3);
-    ``gains`` = (Kp, Kv, k1, k2, k3, k4, k5); ``targets`` = (sx_d, sy_d, h0, θ6^d), of which
-    sx_d and sy_d are updated; ``consts`` = (sole centre [m], COG-x step per tick [m],
-    armature, foot inertia [kg m²], DOB inertia scale); ``scratch`` rows: ẍ_cmd, ψ, q̈_cmd
-    (chain), q̈_cmd (physical), J_n.
+
+@njit(cache=True)
+def joint_command(m, support, alpha, kin, w, perm, qd_phys):
+    """Torques for this tick, written into the DOB's ``tau`` row.
+
+    ``kin``: this tick's ``Kin``; ``w``: the walker's ``Workspace`` (``gait.WORKSPACE``), of
+    which it reads ``ref`` (rows x, ẋ, ẍ of the task reference), ``gains``, ``consts``,
+    ``sign`` and updates ``targets`` (sx_d, sy_d), ``scratch``, ``dob_state`` and ``dob_scal``.
     """
-    q, qd, pts, th, thd, Jt, dJdq, cog, Jc, Mdiag, tipv = kin_views(kin)
-    ref_x, ref_xd, ref_xdd = ref[0], ref[1], ref[2]
-    xdd_cmd, psi, qdd, qdd_phys, Jn = scratch[0], scratch[1], scratch[2], scratch[3], scratch[4]
-    sole_center, dmax = consts[0], consts[1]
-    Kp, Kv, k1 = gains[0], gains[1], gains[2]
+    pts, th, thd, tipv, Mdiag = kin.pts, kin.th, kin.thd, kin.tipv, kin.Mdiag
+    ref_x, ref_xd, ref_xdd = w.ref[0], w.ref[1], w.ref[2]
+    gains, targets, consts = w.gains, w.targets, w.consts
+    sc = scratch_views(w.scratch)
+    xdd_cmd, psi, qdd = sc.xdd_cmd, sc.psi, sc.qdd
+    Kp, Kv, k1 = gains[Gain.Kp], gains[Gain.Kv], gains[Gain.k1]
     if m == 0:  # double support: damp every joint, no servo on the closed chain
         for j in range(6):
-            qdd[j] = -k1 * qd[j]
+            qdd[j] = -k1 * kin.qd[j]
     else:
         # Eq. 4 on the task rows
         xdd_cmd[0] = ref_xdd[0] + Kp * (ref_x[0] - pts[7, 0]) + Kv * (ref_xd[0] - tipv[0])
@@ -55,19 +76,18 @@ def joint_command(m, support, alpha, kin, ref, gains, targets, consts, perm, sig
         if m == 3:
             xdd_cmd[2] = ref_xdd[2] + Kp * (ref_x[2] - th[6]) + Kv * (ref_xd[2] - thd[6])
         # COG x target (Eq. 8), rate-limited; COG height above the support plane (Eq. 7)
+        sole_center, dmax = consts[Const.sole_center_m], consts[Const.cog_step_m]
         sx = 0.5 * (sole_center * math.cos(alpha) + pts[7, 0] - sole_center * math.sin(th[6]))
-        d = sx - targets[0]
-        targets[0] += min(max(d, -dmax), dmax)
-        targets[1] = targets[2] + targets[0] * math.tan(alpha)
-        null_space_vector(qd, Jc, cog, th, k1, gains[3], gains[4], gains[5], gains[6],
-                          targets[0], targets[1], 0.5 * math.pi, targets[3], psi)
-        joint_accel(Jt, dJdq, xdd_cmd, m, psi, qdd)  # Eq. 5
+        d = sx - targets[Target.sx_d]
+        targets[Target.sx_d] += min(max(d, -dmax), dmax)
+        targets[Target.sy_d] = targets[Target.h0] + targets[Target.sx_d] * math.tan(alpha)
+        null_space_vector(kin, gains, targets, psi)
+        joint_accel(kin.Jt, kin.dJdq, xdd_cmd, m, psi, qdd)  # Eq. 5
     # chain -> physical joints, and the DOB's nominal inertias
-    arm, scale = consts[2], consts[4]
+    arm, scale = consts[Const.armature_kgm2], consts[Const.dob_inertia_scale]
+    to_physical(qdd, support, perm, w.sign, sc.qdd_phys)
     for i in range(6):
-        k = perm[support, i]
-        qdd_phys[k] = sign[i] * qdd[i]
-        Jn[k] = scale * (arm + Mdiag[i])
+        sc.Jn[perm[support, i]] = scale * (arm + Mdiag[i])
     if m == 0:  # both feet down: the rear ankle may unload, its foot alone is safe for J_n
-        Jn[perm[support, 0]] = scale * (arm + consts[3])
-    dob_step(qdd_phys, qd_phys, dob_state, Jn, dob_scal)
+        sc.Jn[perm[support, 0]] = scale * (arm + consts[Const.foot_inertia_kgm2])
+    dob_step(sc.qdd_phys, qd_phys, w.dob_state, sc.Jn, w.dob_scal)

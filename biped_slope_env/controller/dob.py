@@ -24,38 +24,52 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["DisturbanceObserver", "dob_step"]
+from .layout import fields
+
+__all__ = ["DisturbanceObserver", "dob_step", "DobRow", "DobScalar", "DOB_STATE_SHAPE"]
 
 
-# rows of the observers' state array, and entries of their scalar array
-QD_PREV, LIMIT, TAU_HAT, TAU = 0, 1, 2, 3
-ALPHA, DT, WORK = 0, 1, 2
+# the observers' state: one row of six joints (physical order) per field
+DobRow = fields("DobRow", (
+    "qd_prev",  # encoder velocity of last tick [rad/s]
+    "limit",  # torque limit [N·m]
+    "tau_hat",  # disturbance estimate τ̂ [N·m]
+    "tau",  # torque applied last tick [N·m]
+))
+DOB_STATE_SHAPE = (len(DobRow), 6)
+# their scalars
+DobScalar = fields("DobScalar", (
+    "lowpass",  # a = g dt / (1 + g dt), the low-pass filter's coefficient
+    "dt",  # control tick [s]
+    "work",  # Σ_j |τ_j q̇_j| dt since reset [J]
+))
 
 
 @njit(cache=True)
 def dob_step(qdd_cmd, qd, state, Jn, scal):
     """One tick of all six observers (physical order); writes the torques to ``state[TAU]``.
 
-    ``state`` rows: encoder velocity of last tick, torque limit, disturbance estimate τ̂, the
-    torque applied last tick; ``scal`` = (a, dt, work). ``work`` accumulates the mechanical
-    work of last tick's torques, Σ_j |τ_j q̇_j| dt [J].
+    ``state`` has the rows of ``DobRow``, ``scal`` the entries of ``DobScalar``; ``work``
+    accumulates the mechanical work of last tick's torques.
     """
-    a, dt = scal[ALPHA], scal[DT]
-    tau = state[TAU]
-    tau_hat = state[TAU_HAT]
+    a, dt = scal[DobScalar.lowpass], scal[DobScalar.dt]
+    tau = state[DobRow.tau]
+    tau_hat = state[DobRow.tau_hat]
+    qd_prev = state[DobRow.qd_prev]
+    limit = state[DobRow.limit]
     for j in range(6):
-        scal[WORK] += abs(tau[j] * qd[j]) * dt
-        qdd_meas = (qd[j] - state[QD_PREV, j]) / dt
+        scal[DobScalar.work] += abs(tau[j] * qd[j]) * dt
+        qdd_meas = (qd[j] - qd_prev[j]) / dt
         # the observer sees the torque that was really applied last tick (after saturation)
         tau_hat[j] += a * (tau[j] - Jn[j] * qdd_meas - tau_hat[j])
         t = Jn[j] * qdd_cmd[j] + tau_hat[j]
-        lim = state[LIMIT, j]
+        lim = limit[j]
         if t > lim:
             t = lim
         elif t < -lim:
             t = -lim
         tau[j] = t
-        state[QD_PREV, j] = qd[j]
+        qd_prev[j] = qd[j]
 
 
 class DisturbanceObserver:
@@ -64,32 +78,30 @@ class DisturbanceObserver:
 
     def __init__(self, cutoff_rad_s: float, dt_s: float, limits_nm: np.ndarray,
                  state: np.ndarray | None = None, scal: np.ndarray | None = None) -> None:
-        # ``state`` (4 × 6) and ``scal`` (3) may be views into a larger workspace (gait.py)
-        self.state = np.zeros((4, 6)) if state is None else state
-        self.scal = np.zeros(3) if scal is None else scal
-        self.scal[:] = (0.0, dt_s, 0.0)
-        self.qd_prev = self.state[QD_PREV]  # encoder velocities of last tick [rad/s]
-        self.limits = self.state[LIMIT]  # torque limits [N·m]
-        self.tau_hat = self.state[TAU_HAT]  # disturbance estimate [N·m]
-        self.tau = self.state[TAU]  # last applied torque [N·m]
+        # ``state`` (DOB_STATE_SHAPE) and ``scal`` (len(DobScalar)) may be views into a larger
+        # workspace (gait.py)
+        self.state = np.zeros(DOB_STATE_SHAPE) if state is None else state
+        self.scal = np.zeros(len(DobScalar)) if scal is None else scal
+        self.scal[:] = 0.0
+        self.scal[DobScalar.dt] = dt_s
+        self.qd_prev = self.state[DobRow.qd_prev]  # encoder velocities of last tick [rad/s]
+        self.limits = self.state[DobRow.limit]  # torque limits [N·m]
+        self.tau_hat = self.state[DobRow.tau_hat]  # disturbance estimate [N·m]
+        self.tau = self.state[DobRow.tau]  # last applied torque [N·m]
         self.limits[:] = limits_nm
         self.dt = dt_s
         self.set_cutoff(cutoff_rad_s)
 
     @property
-    def alpha(self) -> float:
-        return float(self.scal[ALPHA])
-
-    @property
     def work(self) -> float:
         """Σ |τ q̇| dt since reset [J]."""
-        return float(self.scal[WORK])
+        return float(self.scal[DobScalar.work])
 
     def reset(self, qd: np.ndarray, tau_hat: np.ndarray | None = None) -> None:
         self.qd_prev[:] = qd
         self.tau_hat[:] = 0.0 if tau_hat is None else tau_hat
         self.tau[:] = self.tau_hat
-        self.scal[WORK] = 0.0
+        self.scal[DobScalar.work] = 0.0
 
     def set_cutoff(self, cutoff_rad_s: float) -> None:
-        self.scal[ALPHA] = cutoff_rad_s * self.dt / (1.0 + cutoff_rad_s * self.dt)
+        self.scal[DobScalar.lowpass] = cutoff_rad_s * self.dt / (1.0 + cutoff_rad_s * self.dt)

@@ -4,8 +4,13 @@
 numba, so that a tick costs a few microseconds rather than the tens a Python state machine costs
 (issue 5: the controller must cost no more than the physics). The functions keep the phases'
 structure (``_double_support``, ``_land``, ``start_step``, ``_single_support``,
-``_inclinometer``, ``_touchdown``) and name the equations they implement; state lives in one
-float64 workspace (``WS_*`` offsets below) that ``Walker`` views by name from Python.
+``_inclinometer``, ``_touchdown``) and name the equations they implement.
+
+State lives in one float64 workspace, laid out by ``WORKSPACE``: each block is declared by the
+module that owns its data (the kinematics by ``kinematics.KIN``, the DOB by ``dob.DobRow``, the
+gains by ``gains.Gain``, ...), and this module only lists them. ``workspace_views`` gives the
+blocks by name (``w.gains``, ``w.targets``), in compiled code and in Python alike, and the
+scalar blocks are indexed by their enums (``w.gains[Gain.k4]``, ``w.state[State.alpha]``).
 
 Everything the tick needs is in the workspace, so the compiled call takes seven arguments
 (time, encoders, velocities, touch forces, the workspace, the joint permutation, where the
@@ -19,23 +24,18 @@ import math
 import numpy as np
 from numba import njit
 
-from .command import joint_command
-from .dob import QD_PREV, TAU
+from .command import SCRATCH, Const, joint_command
+from .dob import DOB_STATE_SHAPE, DobRow, DobScalar
+from .gains import Gain
 from .inclinometer import swing_gravity_error
-from .kinematics import KIN_SIZE, chain_kinematics, kin_views
-from .slope import (
-    ARC_SIZE,
-    T_STOP,
-    TH6_0,
-    arc_reference,
-    arc_start,
-    arc_stop,
-    slope_from_foot_angle,
-)
-from .slope import SIGN as ARC_SIGN
+from .kinematics import KIN, MODEL, chain_kinematics, kin_views, to_chain
+from .layout import Block, fields
+from .nullspace import Target
+from .slope import Arc, arc_reference, arc_start, arc_stop, slope_from_foot_angle
 from .trajectory import swing_reference
 
-__all__ = ["gait_tick", "start_step", "workspace_views", "workspace_size", "FIRST_CONTACT"]
+__all__ = ["gait_tick", "start_step", "workspace_views", "workspace_size", "WORKSPACE",
+           "State", "Touch", "Cfg", "FIRST_CONTACT"]
 
 # --- tuning of the state machine (walker.py explains each) ------------------------------------
 ARC_BLOCK_RAD = math.radians(1.5)  # foot-angle error that means the arc is blocked
@@ -61,52 +61,71 @@ SETTLE, SWING, ARC, DOUBLE = 0, 1, 2, 3
 # how the swing foot first touched (StepRecord.first_contact)
 FIRST_CONTACT = ("flat", "toe", "heel")
 
-# --- the state vector: every scalar the state machine keeps between ticks ---------------------
-(PHASE, SUPPORT, ALPHA,  # phase, support leg (0 left, 1 right), α_s [rad]
- T_PHASE, STEP_INDEX, TICK,  # phase start [s], steps landed, ticks since reset
- T_STEP, START_X, START_Y, START_TH6,  # swing start [s], measured tip [m] and θ6 [rad] there
- AIRBORNE_SINCE, PAUSED_S,  # swing foot off the ground since [s]; swing clock held [s]
- EST_SUM, EST_N,  # double support: Σ and count of the landed foot's angle (Eq. 19) [rad]
- INCL_COUNT, INCL_K, INCL_ERROR,  # inclinometer: accepted fits, ring index, settled error
- PENDING, TARGET_ALPHA, T_PREV,  # |α_s correction| due, where α_s is going [rad]; last tick
- SP_ARC_TOE, SP_ARC_HEEL, SP_LIFT_T,  # support sensors when the arc began; last seen on [s]
- HEEL_STRIKE, T_LAND, FIRST, ARC_BLOCKED,  # Eq. 19 at touchdown, its time, first contact
- REC_STEP, REC_T_LAND, REC_FIRST, REC_HEEL_STRIKE, REC_EST, REC_SUPPORT, REC_BLOCKED,  # landing
- TOUCH_ON, _, _, _,  # the debounced touch sensors (physical order), 1.0 on
- TOUCH_DISAGREE, _, _, _,  # ticks in a row each raw touch reading has disagreed with it
- N_STATE) = range(43)
+# --- the state: every scalar the state machine keeps between ticks ----------------------------
+State = fields("State", (
+    "phase", "support", "alpha",  # phase, support leg (0 left, 1 right), α_s [rad]
+    "t_phase", "step_index", "tick",  # phase start [s], steps landed, ticks since reset
+    "t_step", "start_x", "start_y", "start_th6",  # swing start [s]; tip [m] and θ6 [rad] there
+    "airborne_since", "paused_s",  # swing foot off the ground since [s]; swing clock held [s]
+    "est_sum", "est_n",  # double support: Σ and count of the landed foot's angle (Eq. 19) [rad]
+    "incl_count", "incl_k",  # inclinometer: accepted fits in a row, ring index
+    "pending", "target_alpha", "t_prev",  # |α_s correction| due, where α_s goes [rad]; last tick
+    "sp_arc_toe", "sp_arc_heel", "sp_lift_t",  # support sensors when the arc began; last on [s]
+    "heel_strike", "t_land", "first", "arc_blocked",  # Eq. 19 at touchdown, its time, first contact
+    # the last landing (read by Walker into a StepRecord)
+    "rec_step", "rec_t_land", "rec_first", "rec_heel_strike", "rec_est", "rec_support",
+    "rec_blocked",
+))
+# the touch sensors (physical order): debounced state (1.0 on), and ticks in a row each raw
+# reading has disagreed with it
+Touch = fields("Touch", ("on", "disagree"))
 
 # --- configuration (constant per walker) ------------------------------------------------------
-(C_SETTLE_S, C_DOUBLE_S, C_T_S, C_D_M, C_H_M, C_DESCEND_M_S, C_BLEND_S, C_TOE_M, C_HEEL_M,
- C_TOUCH_N, C_ARMATURE, C_DEBOUNCE_TICKS, N_CFG) = range(13)
+Cfg = fields("Cfg", ("settle_s", "double_s", "T_s", "D_m", "H_m", "descend_m_s", "blend_s",
+                     "toe_m", "heel_m", "touch_n", "armature_kgm2", "debounce_ticks"))
 
-# --- workspace layout: (name, size); the inclinometer's ring buffer runs to the end -----------
-_SEGMENTS = (("state", N_STATE), ("arc", ARC_SIZE), ("kin", KIN_SIZE), ("ref", 9), ("gains", 8),
-             ("targets", 4), ("consts", 5), ("sign", 6), ("dob_state", 24), ("dob_scal", 3),
-             ("scratch", 30), ("tau_chain", 6), ("qdd_meas", 6), ("cfg", N_CFG),
-             ("model", 23))
-_OFFSETS = np.cumsum([0] + [n for _, n in _SEGMENTS])
-(WS_STATE, WS_ARC, WS_KIN, WS_REF, WS_GAINS, WS_TARGETS, WS_CONSTS, WS_SIGN, WS_DOB_STATE,
- WS_DOB_SCAL, WS_SCRATCH, WS_TAU_CHAIN, WS_QDD_MEAS, WS_CFG, WS_MODEL, WS_INCL) = (
-    int(o) for o in _OFFSETS)
-# gains: (Kp, Kv, k1, k2, k3, k4, k5, ω_ref); targets: (sx_d, sy_d, h0, θ6^d)
-OMEGA_REF = 7
-SX_D, SY_D, H0, TH6_D = 0, 1, 2, 3
+# --- the workspace: every block, in order; the inclinometer's ring buffer is the tail ---------
+WORKSPACE = Block(
+    "Workspace",
+    ("state", len(State)),
+    ("touch", (len(Touch), 4)),
+    ("arc", len(Arc)),
+    ("kin", KIN.size),
+    ("ref", (3, 3)),  # task reference rows x, ẋ, ẍ of (tip x, tip y, θ6)
+    ("gains", len(Gain)),
+    ("targets", len(Target)),
+    ("consts", len(Const)),
+    ("sign", 6),  # kinematics.SIGN
+    ("dob_state", DOB_STATE_SHAPE),
+    ("dob_scal", len(DobScalar)),
+    ("scratch", SCRATCH.size),
+    ("incl_tau", 6),  # inclinometer scratch: last tick's torques, chain order
+    ("incl_qdd", 6),  # ... and the accelerations they produced
+    ("incl_qdd_phys", 6),  # ... in physical order
+    ("cfg", len(Cfg)),
+    ("model", MODEL.size),
+    tail="incl",
+)
+Workspace = WORKSPACE.Views
+_W0, _W1, _WS, _W_END = WORKSPACE.start, WORKSPACE.stop, WORKSPACE.shape, WORKSPACE.size
 
 
 def workspace_size(incl_n: int) -> int:
-    return WS_INCL + incl_n
+    return WORKSPACE.size + incl_n
 
 
 @njit(cache=True)
 def workspace_views(ws):
-    """Named views of the workspace (in Python and in compiled code alike)."""
-    return (ws[WS_STATE:WS_ARC], ws[WS_ARC:WS_KIN], ws[WS_KIN:WS_REF],
-            ws[WS_REF:WS_GAINS].reshape((3, 3)), ws[WS_GAINS:WS_TARGETS],
-            ws[WS_TARGETS:WS_CONSTS], ws[WS_CONSTS:WS_SIGN], ws[WS_SIGN:WS_DOB_STATE],
-            ws[WS_DOB_STATE:WS_DOB_SCAL].reshape((4, 6)), ws[WS_DOB_SCAL:WS_SCRATCH],
-            ws[WS_SCRATCH:WS_TAU_CHAIN].reshape((5, 6)), ws[WS_TAU_CHAIN:WS_QDD_MEAS],
-            ws[WS_QDD_MEAS:WS_CFG], ws[WS_CFG:WS_MODEL], ws[WS_MODEL:WS_INCL], ws[WS_INCL:])
+    """The workspace as ``Workspace``: its blocks by name (in Python and in compiled code)."""
+    return Workspace(
+        ws[_W0.state:_W1.state], ws[_W0.touch:_W1.touch].reshape(_WS.touch),
+        ws[_W0.arc:_W1.arc], ws[_W0.kin:_W1.kin], ws[_W0.ref:_W1.ref].reshape(_WS.ref),
+        ws[_W0.gains:_W1.gains], ws[_W0.targets:_W1.targets], ws[_W0.consts:_W1.consts],
+        ws[_W0.sign:_W1.sign], ws[_W0.dob_state:_W1.dob_state].reshape(_WS.dob_state),
+        ws[_W0.dob_scal:_W1.dob_scal], ws[_W0.scratch:_W1.scratch],
+        ws[_W0.incl_tau:_W1.incl_tau], ws[_W0.incl_qdd:_W1.incl_qdd],
+        ws[_W0.incl_qdd_phys:_W1.incl_qdd_phys], ws[_W0.cfg:_W1.cfg], ws[_W0.model:_W1.model],
+        ws[_W_END:])
 
 
 @njit(cache=True)
@@ -177,45 +196,43 @@ def _pairwise_sum(a):
 @njit(cache=True)
 def gait_tick(t, q, qd, touch, ws, perm, out):
     """One control tick: encoders (physical order), touch forces and time in; the torques
-    (physical order, N·m) go to ``out`` and to the DOB's state (``dob.TAU`` row). Returns True
-    when a step has just landed (the roles have swapped and the ``REC_*`` entries of the state
+    (physical order, N·m) go to ``out`` and to the DOB's state (its ``tau`` row). Returns True
+    when a step has just landed (the roles have swapped and the ``rec_*`` entries of the state
     describe the landing)."""
-    (s, arc, kin, ref, gains, targets, consts, sign, dob_state, dob_scal, scratch, tau_chain,
-     qdd_meas, cfg, model, incl) = workspace_views(ws)
-    s[TICK] += 1
-    chain_kinematics(s[ALPHA], q, qd, int(s[SUPPORT]), perm, sign, model, kin)
-    on = _debounce(touch, cfg[C_TOUCH_N], cfg[C_DEBOUNCE_TICKS], s)
-    sw = 2 * (1 - int(s[SUPPORT]))
-    sp = 2 * int(s[SUPPORT])
+    w = workspace_views(ws)
+    s, cfg = w.state, w.cfg
+    kin = kin_views(w.kin)
+    s[State.tick] += 1
+    chain_kinematics(s[State.alpha], q, qd, int(s[State.support]), perm, w.sign, w.model, w.kin)
+    on = _debounce(touch, cfg[Cfg.touch_n], cfg[Cfg.debounce_ticks], w.touch)
+    sw = 2 * (1 - int(s[State.support]))
+    sp = 2 * int(s[State.support])
     sw_toe, sw_heel = on[sw] > 0, on[sw + 1] > 0
     sp_toe, sp_heel = on[sp] > 0, on[sp + 1] > 0
-    phase = int(s[PHASE])
+    phase = int(s[State.phase])
     landed = False
     if phase == SETTLE or phase == DOUBLE:
         hold = True
-        landed = _double_support(t, q, qd, perm, s, kin, targets, sign, cfg, model,
-                                 sw_toe and sw_heel and sp_toe and sp_heel)
+        landed = _double_support(t, q, qd, perm, w, kin, sw_toe and sw_heel and sp_toe and sp_heel)
     else:
         hold = False
-        _single_support(t, qd, perm, s, arc, kin, ref, gains, targets, sign, dob_state,
-                        dob_scal, tau_chain, qdd_meas, cfg, model, incl, sw_toe, sw_heel,
-                        sp_toe, sp_heel)
-    m = 0 if hold else (3 if int(s[PHASE]) == ARC else 2)
+        _single_support(t, qd, perm, w, kin, sw_toe, sw_heel, sp_toe, sp_heel)
+    m = 0 if hold else (3 if int(s[State.phase]) == ARC else 2)
     # Eq. 4, the COG targets, Eq. 5-12 and the DOB (command.py)
-    joint_command(m, int(s[SUPPORT]), s[ALPHA], kin, ref, gains, targets, consts, perm, sign,
-                  qd, dob_state, dob_scal, scratch)
-    tau = dob_state[TAU]
+    joint_command(m, int(s[State.support]), s[State.alpha], kin, w, perm, qd)
+    tau = w.dob_state[DobRow.tau]
     for j in range(6):
         out[j] = tau[j]
     return landed
 
 
 @njit(cache=True)
-def _debounce(touch, threshold, need, s):
+def _debounce(touch, threshold, need, tb):
     """The touch sensors' on/off states: a sensor changes state once its raw reading (force over
-    ``threshold``) has disagreed with it for ``need`` ticks in a row (1: the raw reading)."""
-    on = s[TOUCH_ON:TOUCH_ON + 4]
-    n = s[TOUCH_DISAGREE:TOUCH_DISAGREE + 4]
+    ``threshold``) has disagreed with it for ``need`` ticks in a row (1: the raw reading).
+    ``tb`` is the ``touch`` block (rows ``Touch``)."""
+    on = tb[Touch.on]
+    n = tb[Touch.disagree]
     for i in range(4):
         raw = 1.0 if touch[i] > threshold else 0.0
         if raw == on[i]:
@@ -230,163 +247,168 @@ def _debounce(touch, threshold, need, s):
 
 # --- phases -----------------------------------------------------------------------------------
 @njit(cache=True)
-def _double_support(t, q, qd, perm, s, kin, targets, sign, cfg, model, all_four_on):
+def _double_support(t, q, qd, perm, w, kin, all_four_on):
     """SETTLE and DOUBLE: joints damped; the estimate refined (Eq. 19); then the next swing."""
-    phase = int(s[PHASE])
-    duration = cfg[C_SETTLE_S] if phase == SETTLE else cfg[C_DOUBLE_S]
-    elapsed = t - s[T_PHASE]
+    s, cfg = w.state, w.cfg
+    phase = int(s[State.phase])
+    duration = cfg[Cfg.settle_s] if phase == SETTLE else cfg[Cfg.double_s]
+    elapsed = t - s[State.t_phase]
     if phase == DOUBLE and elapsed > duration - ESTIMATE_WINDOW_S:
         if all_four_on:  # both soles flat: the relative angle is the ground's
-            _, _, _, th, _, _, _, _, _, _, _ = kin_views(kin)
-            s[EST_SUM] += slope_from_foot_angle(th[6])
-            s[EST_N] += 1
+            s[State.est_sum] += slope_from_foot_angle(kin.th[6])
+            s[State.est_n] += 1
     if elapsed < duration:
         return False
     landed = phase == DOUBLE
     if landed:
         _land(s)
-    s[PHASE] = SWING
-    s[T_PHASE] = t
-    chain_kinematics(s[ALPHA], q, qd, int(s[SUPPORT]), perm, sign, model, kin)
-    start_step(t, s, kin, targets)
+    s[State.phase] = SWING
+    s[State.t_phase] = t
+    chain_kinematics(s[State.alpha], q, qd, int(s[State.support]), perm, w.sign, w.model, w.kin)
+    start_step(t, s, kin, w.targets)
     return landed
 
 
 @njit(cache=True)
 def _land(s):
     """Swap roles: the landed foot becomes the support with α_s = its estimate (Eq. 20 next)."""
-    est = s[EST_SUM] / s[EST_N] if s[EST_N] > 0 else s[HEEL_STRIKE]
-    swing = 1.0 - s[SUPPORT]
-    s[REC_STEP] = s[STEP_INDEX]
-    s[REC_T_LAND] = s[T_LAND]
-    s[REC_FIRST] = s[FIRST]
-    s[REC_HEEL_STRIKE] = s[HEEL_STRIKE]
-    s[REC_EST] = est
-    s[REC_SUPPORT] = swing
-    s[REC_BLOCKED] = s[ARC_BLOCKED]
-    s[STEP_INDEX] += 1
-    s[SUPPORT] = swing
-    s[ALPHA] = est
+    est = s[State.est_sum] / s[State.est_n] if s[State.est_n] > 0 else s[State.heel_strike]
+    swing = 1.0 - s[State.support]
+    s[State.rec_step] = s[State.step_index]
+    s[State.rec_t_land] = s[State.t_land]
+    s[State.rec_first] = s[State.first]
+    s[State.rec_heel_strike] = s[State.heel_strike]
+    s[State.rec_est] = est
+    s[State.rec_support] = swing
+    s[State.rec_blocked] = s[State.arc_blocked]
+    s[State.step_index] += 1
+    s[State.support] = swing
+    s[State.alpha] = est
 
 
 @njit(cache=True)
 def start_step(t, s, kin, targets):
-    """A new step begins at ``t`` from the posture in ``kin`` (this tick's kinematics)."""
-    _, _, pts, th, _, _, _, cog, _, _, _ = kin_views(kin)
-    s[T_STEP] = t
-    s[START_X] = pts[7, 0]
-    s[START_Y] = pts[7, 1]
-    s[START_TH6] = th[6]
-    targets[SX_D] = cog[0]  # targets are in the support frame: restart from the COG
-    s[AIRBORNE_SINCE] = math.inf
-    s[ARC_BLOCKED] = 0.0
-    s[EST_SUM] = 0.0
-    s[EST_N] = 0.0
-    s[INCL_COUNT] = 0.0
-    s[INCL_K] = 0.0
-    s[PAUSED_S] = 0.0
-    s[PENDING] = 0.0
-    s[TARGET_ALPHA] = s[ALPHA]
-    s[T_PREV] = t
+    """A new step begins at ``t`` from the posture in ``kin`` (this tick's ``Kin``)."""
+    s[State.t_step] = t
+    s[State.start_x] = kin.pts[7, 0]
+    s[State.start_y] = kin.pts[7, 1]
+    s[State.start_th6] = kin.th[6]
+    targets[Target.sx_d] = kin.cog[0]  # targets are in the support frame: restart from the COG
+    s[State.airborne_since] = math.inf
+    s[State.arc_blocked] = 0.0
+    s[State.est_sum] = 0.0
+    s[State.est_n] = 0.0
+    s[State.incl_count] = 0.0
+    s[State.incl_k] = 0.0
+    s[State.paused_s] = 0.0
+    s[State.pending] = 0.0
+    s[State.target_alpha] = s[State.alpha]
+    s[State.t_prev] = t
 
 
 @njit(cache=True)
-def _single_support(t, qd, perm, s, arc, kin, ref, gains, targets, sign, dob_state, dob_scal,
-                    tau_chain, qdd_meas, cfg, model, incl, sw_toe, sw_heel, sp_toe, sp_heel):
+def _single_support(t, qd, perm, w, kin, sw_toe, sw_heel, sp_toe, sp_heel):
     """SWING (Eq. 2-3, 20, with the inclinometer) and ARC (Eq. 13-18)."""
-    _, _, pts, th, _, _, _, _, _, _, _ = kin_views(kin)
-    dt = t - s[T_PREV]
-    s[T_PREV] = t
-    if int(s[PHASE]) == SWING:
+    s, cfg, arc, ref, targets = w.state, w.cfg, w.arc, w.ref, w.targets
+    pts, th = kin.pts, kin.th
+    dt = t - s[State.t_prev]
+    s[State.t_prev] = t
+    if int(s[State.phase]) == SWING:
         airborne = not (sw_toe or sw_heel)
-        if airborne and s[AIRBORNE_SINCE] == math.inf:
-            s[AIRBORNE_SINCE] = t
-        if airborne and t - s[T_STEP] - s[PAUSED_S] > INCL_MIN_SWING_S:
-            _inclinometer(s, kin, qd, perm, sign, dob_state, dob_scal, tau_chain, qdd_meas,
-                          cfg, model, incl, dt)
+        if airborne and s[State.airborne_since] == math.inf:
+            s[State.airborne_since] = t
+        if airborne and t - s[State.t_step] - s[State.paused_s] > INCL_MIN_SWING_S:
+            _inclinometer(w, kin, qd, perm, dt)
         # hover (hold the step clock) while a large correction of α_s is still due
-        if s[PENDING] > PAUSE_ABOVE_RAD and s[PAUSED_S] < MAX_PAUSE_S:
-            s[PAUSED_S] += dt
-        tau = t - s[T_STEP] - s[PAUSED_S]
+        if s[State.pending] > PAUSE_ABOVE_RAD and s[State.paused_s] < MAX_PAUSE_S:
+            s[State.paused_s] += dt
+        tau = t - s[State.t_step] - s[State.paused_s]
         # a touch in the first part of the swing is a scuff (the foot is still behind the
         # support foot and cannot be landing): keep swinging
-        landed_ok = (t - s[AIRBORNE_SINCE] > MIN_AIRBORNE_S
-                     and tau > LIFTOFF_FRACTION * cfg[C_T_S])
+        landed_ok = (t - s[State.airborne_since] > MIN_AIRBORNE_S
+                     and tau > LIFTOFF_FRACTION * cfg[Cfg.T_s])
         if landed_ok and (sw_toe or sw_heel):
             if sw_toe and sw_heel:
-                s[FIRST] = 0.0  # flat
+                s[State.first] = 0.0  # flat
                 _touchdown(t, s, th)
                 return
-            s[FIRST] = 1.0 if sw_toe else 2.0
+            s[State.first] = 1.0 if sw_toe else 2.0
             arc_start(arc, 1.0 if sw_toe else -1.0, pts[7, 0], pts[7, 1], th[6], t,
-                      cfg[C_TOE_M], cfg[C_HEEL_M], gains[OMEGA_REF])
-            s[SP_ARC_TOE] = 1.0 if sp_toe else 0.0
-            s[SP_ARC_HEEL] = 1.0 if sp_heel else 0.0
-            s[SP_LIFT_T] = t
-            s[PHASE] = ARC
+                      cfg[Cfg.toe_m], cfg[Cfg.heel_m], w.gains[Gain.omega_ref_rad_s])
+            s[State.sp_arc_toe] = 1.0 if sp_toe else 0.0
+            s[State.sp_arc_heel] = 1.0 if sp_heel else 0.0
+            s[State.sp_lift_t] = t
+            s[State.phase] = ARC
         else:
             # Eq. 2-3 rotated by the support plane (Eq. 20), blended from the measured start
-            targets[TH6_D] = swing_reference(
-                tau, cfg[C_D_M], cfg[C_H_M], cfg[C_T_S], cfg[C_DESCEND_M_S], cfg[C_BLEND_S],
-                s[ALPHA], s[START_X], s[START_Y], s[START_TH6], ref[0], ref[1], ref[2])
+            targets[Target.th6_d] = swing_reference(
+                tau, cfg[Cfg.D_m], cfg[Cfg.H_m], cfg[Cfg.T_s], cfg[Cfg.descend_m_s],
+                cfg[Cfg.blend_s], s[State.alpha], s[State.start_x], s[State.start_y],
+                s[State.start_th6], ref[0], ref[1], ref[2])
             return
     # ARC (Eq. 13-18)
-    other_end = sw_heel if arc[ARC_SIGN] > 0 else sw_toe
-    if other_end or t - arc[T_STOP] > ARC_BLOCKED_LAND_S:
+    other_end = sw_heel if arc[Arc.sense] > 0 else sw_toe
+    if other_end or t - arc[Arc.t_stop] > ARC_BLOCKED_LAND_S:
         _touchdown(t, s, th)
         return
     x, y, th_ref, xd, yd, thd, xdd, ydd, thdd = arc_reference(arc, t)
-    lifted = (s[SP_ARC_TOE] > 0 and not sp_toe) or (s[SP_ARC_HEEL] > 0 and not sp_heel)
+    lifted = ((s[State.sp_arc_toe] > 0 and not sp_toe)
+              or (s[State.sp_arc_heel] > 0 and not sp_heel))
     if not lifted:
-        s[SP_LIFT_T] = t
-    rocking = t - s[SP_LIFT_T] > ROCK_DEBOUNCE_S  # a support sensor stayed off
-    if t < arc[T_STOP] and (abs(th_ref - th[6]) > ARC_BLOCK_RAD or rocking
-                       or abs(th_ref - arc[TH6_0]) > ARC_MAX_RAD):
+        s[State.sp_lift_t] = t
+    rocking = t - s[State.sp_lift_t] > ROCK_DEBOUNCE_S  # a support sensor stayed off
+    if t < arc[Arc.t_stop] and (abs(th_ref - th[6]) > ARC_BLOCK_RAD or rocking
+                                or abs(th_ref - arc[Arc.th6_0]) > ARC_MAX_RAD):
         arc_stop(arc, t)  # blocked: hold the pose reached (Case 2)
-        s[ARC_BLOCKED] = 1.0
+        s[State.arc_blocked] = 1.0
         x, y, th_ref, xd, yd, thd, xdd, ydd, thdd = arc_reference(arc, t)
     ref[0, 0], ref[0, 1], ref[0, 2] = x, y, th_ref
     ref[1, 0], ref[1, 1], ref[1, 2] = xd, yd, thd
     ref[2, 0], ref[2, 1], ref[2, 2] = xdd, ydd, thdd
-    targets[TH6_D] = th_ref  # Eq. 17-18
+    targets[Target.th6_d] = th_ref  # Eq. 17-18
 
 
 @njit(cache=True)
-def _inclinometer(s, kin, qd, perm, sign, dob_state, dob_scal, tau_chain, qdd_meas, cfg, model,
-                  incl, dt):
+def _inclinometer(w, kin, qd, perm, dt):
     """Gravity from the swing leg's torques; re-anchor α_s when it has settled."""
-    if int(s[TICK]) % INCL_EVERY == 0:
+    s, incl = w.state, w.incl
+    if int(s[State.tick]) % INCL_EVERY == 0:
         # the torque applied last tick and the acceleration it produced, from the encoders
         # (the commanded q̈ instead left a 0.1° bias: the DOB tracks it only approximately)
-        err, scale = swing_gravity_error(kin, int(s[SUPPORT]), perm, sign, dob_state[TAU], qd,
-                                         dob_state[QD_PREV], dob_scal[1], model,
-                                         cfg[C_ARMATURE], tau_chain, qdd_meas)
+        support = int(s[State.support])
+        dob = w.dob_state
+        to_chain(dob[DobRow.tau], support, perm, w.sign, w.incl_tau)
+        qdd_phys = w.incl_qdd_phys  # the velocity change over one tick
+        for k in range(6):
+            qdd_phys[k] = (qd[k] - dob[DobRow.qd_prev, k]) / w.dob_scal[DobScalar.dt]
+        to_chain(qdd_phys, support, perm, w.sign, w.incl_qdd)
+        err, scale = swing_gravity_error(kin, w.model, w.incl_tau, w.incl_qdd,
+                                         w.cfg[Cfg.armature_kgm2])
         n = incl.size
         if abs(scale - 1.0) < INCL_SCALE_TOL:
-            k = int(s[INCL_K])
+            k = int(s[State.incl_k])
             incl[k] = err
-            s[INCL_K] = (k + 1) % n
-            s[INCL_COUNT] += 1
+            s[State.incl_k] = (k + 1) % n
+            s[State.incl_count] += 1
         else:
-            s[INCL_COUNT] = 0  # the model does not explain the torques: start over
-        if s[INCL_COUNT] >= n:
+            s[State.incl_count] = 0  # the model does not explain the torques: start over
+        if s[State.incl_count] >= n:
             if incl.max() - incl.min() < INCL_SPREAD_RAD:
                 e = _pairwise_sum(incl) / n
-                s[INCL_ERROR] = e
                 if abs(e) > REANCHOR_DEADBAND_RAD:
-                    s[TARGET_ALPHA] = s[ALPHA] + e
-                    s[INCL_COUNT] = 0  # wait for a fresh window after the move
+                    s[State.target_alpha] = s[State.alpha] + e
+                    s[State.incl_count] = 0  # wait for a fresh window after the move
     # move α_s towards the target at a bounded rate (Eq. 20's rotation follows it)
-    d = s[TARGET_ALPHA] - s[ALPHA]
+    d = s[State.target_alpha] - s[State.alpha]
     step = REANCHOR_RATE_RAD_S * dt
-    s[ALPHA] += min(max(d, -step), step)
-    s[PENDING] = abs(s[TARGET_ALPHA] - s[ALPHA])
+    s[State.alpha] += min(max(d, -step), step)
+    s[State.pending] = abs(s[State.target_alpha] - s[State.alpha])
 
 
 @njit(cache=True)
 def _touchdown(t, s, th):
     """Both ends touch: Eq. 19, then double support."""
-    s[HEEL_STRIKE] = slope_from_foot_angle(th[6])
-    s[T_LAND] = t
-    s[PHASE] = DOUBLE
-    s[T_PHASE] = t
+    s[State.heel_strike] = slope_from_foot_angle(th[6])
+    s[State.t_land] = t
+    s[State.phase] = DOUBLE
+    s[State.t_phase] = t

@@ -31,7 +31,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .kinematics import kin_views
+from .kinematics import model_views
 
 __all__ = ["swing_gravity_error"]
 
@@ -39,21 +39,17 @@ GRAVITY = 9.81  # [m/s²]
 
 
 @njit(cache=True)
-def swing_gravity_error(kin, support, perm, sign, tau_phys, qd_phys, qd_prev_phys, dt, model,
-                        armature, tau_chain, qdd):
+def swing_gravity_error(kin, model, tau_chain, qdd, armature):
     """(Δ [rad], scale) from the swing leg's torques; scale ≈ 1 when the model fits.
 
-    ``kin`` is this tick's ``ChainState.buf``; ``tau_phys`` the torque applied last tick and
-    ``qd_phys - qd_prev_phys`` the velocity change it caused (physical order); ``model`` is
-    ``ChainModel.vec``. ``tau_chain`` and ``qdd`` are scratch (chain order).
+    ``kin`` is this tick's ``Kin``; ``model`` a ``ChainModel.vec``; ``tau_chain`` the torque
+    applied last tick and ``qdd`` the acceleration it caused (the encoder velocities' change
+    over one tick), both in chain order (``kinematics.to_chain``); ``armature`` the motors'
+    [kg m²].
     """
-    _, _, pts, th, thd, _, _, _, _, _, _ = kin_views(kin)
-    lengths = model[0:7]
-    masses = model[7:15]
-    for i in range(6):  # physical -> chain order (kinematics.PERM, SIGN)
-        k = perm[support, i]
-        tau_chain[i] = sign[i] * tau_phys[k]
-        qdd[i] = sign[i] * (qd_phys[k] - qd_prev_phys[k]) / dt
+    pts, th, thd = kin.pts, kin.th, kin.thd
+    mv = model_views(model)
+    lengths, masses = mv.lengths, mv.masses
     # absolute angular accelerations of the links on the path to the swing sole (θ3 is off it)
     acc = np.empty(7)
     acc[0] = 0.0

@@ -39,23 +39,79 @@ import numpy as np
 from numba import njit
 
 from ..params import RobotParams
+from .layout import Block
 
-__all__ = ["ChainModel", "ChainState", "chain_kinematics", "kin_views", "PERM", "SIGN",
-           "N_POINTS", "KIN_SIZE"]
+__all__ = ["ChainModel", "ChainState", "chain_kinematics", "kin_views", "model_views", "to_chain",
+           "to_physical", "PERM", "SIGN", "N_POINTS", "KIN", "MODEL", "KIN_SIZE"]
 
 N_POINTS = 8
 
 # PERM[s][i]: physical joint index feeding chain joint q_{i+1} when leg s (0 left, 1 right)
-# supports; physical order is (L hip, L knee, L ankle, R hip, R knee, R ankle).
+# supports; physical order is (L hip, L knee, L ankle, R hip, R knee, R ankle). SIGN[i] is the
+# sign of that joint in the chain (the support leg is traversed backwards).
 PERM = np.array([[2, 1, 0, 3, 4, 5], [5, 4, 3, 0, 1, 2]], dtype=np.int64)
 SIGN = np.array([-1.0, -1.0, -1.0, 1.0, 1.0, 1.0])
 
-# layout of ChainState.buf (one array, so a compiled call takes it as one argument)
-_Q, _QD, _PTS, _TH, _THD, _JT, _DJDQ, _COG, _JC, _MDIAG, _TIPV, _SIZE = (
-    0, 6, 12, 28, 35, 42, 60, 63, 65, 77, 83, 85)
-KIN_SIZE = _SIZE  # length of a ChainState buffer
-# layout of ChainModel.vec: link lengths (7), point masses (8), distal masses (7), total (1)
-_LEN, _MASS, _DIST, _TOTAL = 0, 7, 15, 22
+# what chain_kinematics computes each tick (a ChainState buffer, one workspace block)
+KIN = Block(
+    "Kin",
+    ("q", 6),  # chain joint angles q1..q6 [rad]
+    ("qd", 6),  # chain joint velocities [rad/s]
+    ("pts", (N_POINTS, 2)),  # point positions in the support frame [m]
+    ("th", 7),  # absolute link angles θ0..θ6 [rad]
+    ("thd", 7),  # their rates [rad/s]
+    ("Jt", (3, 6)),  # task Jacobian: tip x, tip y, θ6
+    ("dJdq", 3),  # J̇ q̇ of the task rows
+    ("cog", 2),  # centre of gravity [m]
+    ("Jc", (2, 6)),  # COG Jacobian
+    ("Mdiag", 6),  # diagonal of the fixed-base link-mass inertia [kg m²]
+    ("tipv", 2),  # tip velocity [m/s]
+)
+KIN_SIZE = KIN.size  # length of a ChainState buffer
+Kin = KIN.Views
+
+# the chain as the controller believes it (ChainModel.vec, one workspace block)
+MODEL = Block(
+    "Model",
+    ("lengths", 7),  # links 0..6 [m]
+    ("masses", N_POINTS),  # point masses, points 0..7 [kg]
+    ("distal_mass", 7),  # mass carried distally by each link, for the COG Jacobian [kg]
+    ("total_mass", 1),  # [kg]
+)
+Model = MODEL.Views
+_K0, _K1, _KS = KIN.start, KIN.stop, KIN.shape
+_M0, _M1 = MODEL.start, MODEL.stop
+
+
+@njit(cache=True)
+def kin_views(buf):
+    """A ChainState buffer as ``Kin`` (named views; in Python and in compiled code alike)."""
+    return Kin(buf[_K0.q:_K1.q], buf[_K0.qd:_K1.qd], buf[_K0.pts:_K1.pts].reshape(_KS.pts),
+               buf[_K0.th:_K1.th], buf[_K0.thd:_K1.thd],
+               buf[_K0.Jt:_K1.Jt].reshape(_KS.Jt), buf[_K0.dJdq:_K1.dJdq],
+               buf[_K0.cog:_K1.cog], buf[_K0.Jc:_K1.Jc].reshape(_KS.Jc),
+               buf[_K0.Mdiag:_K1.Mdiag], buf[_K0.tipv:_K1.tipv])
+
+
+@njit(cache=True)
+def model_views(vec):
+    """A ChainModel vector as ``Model`` (named views)."""
+    return Model(vec[_M0.lengths:_M1.lengths], vec[_M0.masses:_M1.masses],
+                 vec[_M0.distal_mass:_M1.distal_mass], vec[_M0.total_mass:_M1.total_mass])
+
+
+@njit(cache=True)
+def to_chain(phys, support, perm, sign, out):
+    """Physical joint order -> chain order (q1..q6) for support leg ``support``, into ``out``."""
+    for i in range(6):
+        out[i] = sign[i] * phys[perm[support, i]]
+
+
+@njit(cache=True)
+def to_physical(chain, support, perm, sign, out):
+    """Chain order (q1..q6) -> physical joint order, into ``out`` (the inverse of to_chain)."""
+    for i in range(6):
+        out[perm[support, i]] = sign[i] * chain[i]
 
 
 class ChainModel:
@@ -79,8 +135,10 @@ class ChainModel:
             [m[1:].sum(), m[2:].sum(), m[3:].sum(), m[4], m[5:].sum(), m[6:].sum(), m[7]]
         )
         self.total_mass = float(m.sum())
-        self.vec = np.concatenate([self.lengths, self.masses, self.distal_mass,
-                                   [self.total_mass]])
+        self.vec = np.zeros(MODEL.size)
+        v = model_views(self.vec)
+        v.lengths[:], v.masses[:], v.distal_mass[:] = self.lengths, self.masses, self.distal_mass
+        v.total_mass[0] = self.total_mass
         self.armature = r.armature_kgm2
         self.toe_m = r.L7_toe_m
         self.heel_m = r.L8_heel_m
@@ -94,28 +152,10 @@ class ChainState:
     """
 
     def __init__(self, buf: np.ndarray | None = None) -> None:
-        self.buf = np.zeros(_SIZE) if buf is None else buf
-        (self.q,  # chain joint angles q1..q6 [rad]
-         self.qd,  # chain joint velocities [rad/s]
-         self.pts,  # point positions in the support frame (8 × 2) [m]
-         self.th,  # absolute link angles θ0..θ6 [rad]
-         self.thd,  # their rates [rad/s]
-         self.Jt,  # task Jacobian (3 × 6): tip x, tip y, θ6
-         self.dJdq,  # J̇ q̇ of the task rows
-         self.cog,  # centre of gravity [m]
-         self.Jc,  # COG Jacobian (2 × 6)
-         self.Mdiag,  # diagonal of the fixed-base link-mass inertia [kg m²]
-         self.tipv,  # tip velocity [m/s]
-         ) = kin_views(self.buf)
-
-
-@njit(cache=True)
-def kin_views(buf):
-    """Named views of a ChainState buffer (in Python and in compiled code alike)."""
-    return (buf[_Q:_Q + 6], buf[_QD:_QD + 6], buf[_PTS:_PTS + 16].reshape((8, 2)),
-            buf[_TH:_TH + 7], buf[_THD:_THD + 7], buf[_JT:_JT + 18].reshape((3, 6)),
-            buf[_DJDQ:_DJDQ + 3], buf[_COG:_COG + 2], buf[_JC:_JC + 12].reshape((2, 6)),
-            buf[_MDIAG:_MDIAG + 6], buf[_TIPV:_TIPV + 2])
+        self.buf = np.zeros(KIN.size) if buf is None else buf
+        self.views = kin_views(self.buf)
+        for name in KIN.Views._fields:  # state.q, state.pts, ...: the fields of KIN
+            setattr(self, name, getattr(self.views, name))
 
 
 @njit(cache=True, fastmath=False)
@@ -126,15 +166,14 @@ def chain_kinematics(alpha, q_phys, qd_phys, support, perm, sign, model, buf):
     support leg (0 left, 1 right); ``model`` is ``ChainModel.vec``. The results are written
     into ``buf`` (a ``ChainState.buf``).
     """
-    q, qd, pts, th, thd, Jt, dJdq, cog, Jc, Mdiag, tipv = kin_views(buf)
-    lengths = model[_LEN:_LEN + 7]
-    masses = model[_MASS:_MASS + 8]
-    distal_mass = model[_DIST:_DIST + 7]
-    total_mass = model[_TOTAL]
-    for i in range(6):
-        k = perm[support, i]
-        q[i] = sign[i] * q_phys[k]
-        qd[i] = sign[i] * qd_phys[k]
+    k = kin_views(buf)
+    q, qd, pts, th, thd = k.q, k.qd, k.pts, k.th, k.thd
+    Jt, dJdq, cog, Jc, Mdiag, tipv = k.Jt, k.dJdq, k.cog, k.Jc, k.Mdiag, k.tipv
+    mv = model_views(model)
+    lengths, masses, distal_mass = mv.lengths, mv.masses, mv.distal_mass
+    total_mass = mv.total_mass[0]
+    to_chain(q_phys, support, perm, sign, q)
+    to_chain(qd_phys, support, perm, sign, qd)
     # absolute angles (Eq. 10 generalised to the base inclination α_s)
     th[0] = alpha + 0.5 * math.pi
     thd[0] = 0.0

@@ -21,20 +21,41 @@ stretched leg cannot blow up the command.
 
 from __future__ import annotations
 
+import math
+
 from numba import njit
 
-__all__ = ["null_space_vector", "joint_accel"]
+from .gains import Gain
+from .layout import fields
+
+__all__ = ["null_space_vector", "joint_accel", "Target", "TH3_D"]
 
 DAMPING = 1e-8  # added to the diagonal of J Jᵀ [m²]
+TH3_D = 0.5 * math.pi  # Eq. 9: the torso upright [rad]
+
+# the performance functions' targets (Eq. 7-11), one workspace block
+Target = fields("Target", (
+    "sx_d",  # COG x [m] (Eq. 8)
+    "sy_d",  # COG y [m] (Eq. 7)
+    "h0",  # COG height above the support plane that sy_d keeps [m]
+    "th6_d",  # swing-foot link angle θ6^d [rad] (Eq. 11)
+))
 
 
 @njit(cache=True)
-def null_space_vector(qd, Jc, cog, th, k1, k2, k3, k4, k5, sx_d, sy_d, th3_d, th6_d, psi):
-    """ψ of Eq. 12 (descent form), written into ``psi``."""
-    ey = 2.0 * k2 * (sy_d - cog[1])  # -k2 ∂φ_cogy/∂q = 2 k2 (s_y^d - s_y) ∂s_y/∂q   (Eq. 7)
-    ex = 2.0 * k3 * (sx_d - cog[0])  # Eq. 8
-    e3 = 2.0 * k4 * (th3_d - th[3])  # Eq. 9-10: θ3 = α_s + π/2 + q1 + q2 + q3
-    e6 = 2.0 * k5 * (th6_d - th[6])  # Eq. 11: θ6 depends on every joint
+def null_space_vector(kin, gains, targets, psi):
+    """ψ of Eq. 12 (descent form), written into ``psi``.
+
+    ``kin``: this tick's ``Kin``; ``gains``: the ``Gain`` block; ``targets``: the ``Target``
+    block (θ3^d is ``TH3_D``).
+    """
+    qd, Jc, cog, th = kin.qd, kin.Jc, kin.cog, kin.th
+    k1 = gains[Gain.k1]
+    # -k2 ∂φ_cogy/∂q = 2 k2 (s_y^d - s_y) ∂s_y/∂q   (Eq. 7)
+    ey = 2.0 * gains[Gain.k2] * (targets[Target.sy_d] - cog[1])
+    ex = 2.0 * gains[Gain.k3] * (targets[Target.sx_d] - cog[0])  # Eq. 8
+    e3 = 2.0 * gains[Gain.k4] * (TH3_D - th[3])  # Eq. 9-10: θ3 = α_s + π/2 + q1 + q2 + q3
+    e6 = 2.0 * gains[Gain.k5] * (targets[Target.th6_d] - th[6])  # Eq. 11: every joint moves θ6
     for j in range(6):
         v = -k1 * qd[j] + ey * Jc[1, j] + ex * Jc[0, j] + e6  # Eq. 6: φ_dump = -q̇
         if j < 3:

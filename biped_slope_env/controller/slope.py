@@ -23,54 +23,65 @@ import math
 
 from numba import njit
 
-__all__ = ["ARC_SIZE", "arc_start", "arc_stop", "arc_reference", "slope_from_foot_angle"]
+from .layout import fields
 
-# layout of an arc's state (one float64 array of ARC_SIZE, in the gait state machine's workspace)
-SIGN, CX, CY, RADIUS, PHI0, TH6_0, T0, OMEGA, T_STOP, ARC_SIZE = range(10)
+__all__ = ["Arc", "arc_start", "arc_stop", "arc_reference", "slope_from_foot_angle"]
+
+# an arc's state (one float64 block of len(Arc) in the gait state machine's workspace)
+Arc = fields("Arc", (
+    "sense",  # +1 about the toe (upslope), -1 about the heel (downslope)
+    "cx", "cy",  # the pivot C [m]
+    "radius",  # L7 or L8 [m]
+    "phi0",  # the sole's forward direction at contact [rad]
+    "th6_0",  # θ6 at contact [rad]
+    "t0",  # contact time [s]
+    "omega",  # ω_ref [rad/s]
+    "t_stop",  # Case 2 from here on [s] (inf: still rotating)
+))
 
 
 @njit(cache=True)
-def arc_start(arc, sign, tip_x, tip_y, th6, t0, toe_m, heel_m, omega):
-    """Begin the arched reference about a touching toe (``sign`` = +1) or heel (-1)."""
-    arc[SIGN] = sign
-    arc[PHI0] = th6 + 0.5 * math.pi  # sole's forward direction at contact
-    arc[RADIUS] = toe_m if sign > 0 else heel_m
-    c, s = math.cos(arc[PHI0]), math.sin(arc[PHI0])
+def arc_start(arc, sense, tip_x, tip_y, th6, t0, toe_m, heel_m, omega):
+    """Begin the arched reference about a touching toe (``sense`` = +1) or heel (-1)."""
+    arc[Arc.sense] = sense
+    arc[Arc.phi0] = th6 + 0.5 * math.pi  # sole's forward direction at contact
+    arc[Arc.radius] = toe_m if sense > 0 else heel_m
+    c, s = math.cos(arc[Arc.phi0]), math.sin(arc[Arc.phi0])
     # pivot: toe ahead of the sole point, heel behind it
-    arc[CX] = tip_x + sign * arc[RADIUS] * c
-    arc[CY] = tip_y + sign * arc[RADIUS] * s
-    arc[TH6_0] = th6
-    arc[T0] = t0
-    arc[OMEGA] = omega
-    arc[T_STOP] = math.inf  # Case 2 begins (heel/toe strike, or the rotation is blocked)
+    arc[Arc.cx] = tip_x + sense * arc[Arc.radius] * c
+    arc[Arc.cy] = tip_y + sense * arc[Arc.radius] * s
+    arc[Arc.th6_0] = th6
+    arc[Arc.t0] = t0
+    arc[Arc.omega] = omega
+    arc[Arc.t_stop] = math.inf  # Case 2 begins (heel/toe strike, or the rotation is blocked)
 
 
 @njit(cache=True)
 def arc_stop(arc, t):
     """Case 2 from ``t`` on: hold the pose reached."""
-    if t < arc[T_STOP]:
-        arc[T_STOP] = t
+    if t < arc[Arc.t_stop]:
+        arc[Arc.t_stop] = t
 
 
 @njit(cache=True)
 def arc_reference(arc, t):
     """(x, y, θ6, xd, yd, θ6d, xdd, ydd, θ6dd) of Eq. 13-18 at time t."""
-    sign = arc[SIGN]
-    w = sign * arc[OMEGA]
-    t_stop = arc[T_STOP]
-    te = min(t, t_stop) - arc[T0]
+    sense = arc[Arc.sense]
+    w = sense * arc[Arc.omega]
+    t_stop = arc[Arc.t_stop]
+    te = min(t, t_stop) - arc[Arc.t0]
     w_now = 0.0 if t >= t_stop else w
-    phi = arc[PHI0] + w * te
+    phi = arc[Arc.phi0] + w * te
     c, s = math.cos(phi), math.sin(phi)
-    r = sign * arc[RADIUS]
+    r = sense * arc[Arc.radius]
     # x = C - r (cos φ, sin φ)
-    x = arc[CX] - r * c
-    y = arc[CY] - r * s
+    x = arc[Arc.cx] - r * c
+    y = arc[Arc.cy] - r * s
     xd = r * s * w_now
     yd = -r * c * w_now
     xdd = r * c * w_now * w_now
     ydd = r * s * w_now * w_now
-    return x, y, arc[TH6_0] + w * te, xd, yd, w_now, xdd, ydd, 0.0
+    return x, y, arc[Arc.th6_0] + w * te, xd, yd, w_now, xdd, ydd, 0.0
 
 
 @njit(cache=True)

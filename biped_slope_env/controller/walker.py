@@ -68,7 +68,9 @@ by default so that the published results stay bit-for-bit reproducible.
 Where the code is
 -----------------
 The phases above run compiled, one call per tick (``gait.py``, which also holds the constants
-named here); this class owns their workspace and gives it names. It used to be the Python
+named here and lays out the workspace, ``gait.WORKSPACE``); this class allocates the workspace,
+fills its configuration blocks by name (``Const``, ``Cfg``, ``Gain``) and reads the controller's
+beliefs back from it. It used to be the Python
 state machine itself, which cost 25 µs a tick against the physics' 17-24 µs; the compiled one
 gives the same torques to the last bit (issue 5's check: the paper case, -7.18° and flat, and
 env episodes with noise and changing gains).
@@ -84,9 +86,12 @@ import numpy as np
 
 from ..params import Gains, Params
 from . import gait
+from .command import Const
 from .dob import DisturbanceObserver
-from .gait import gait_tick, start_step, workspace_views
+from .gains import write_gains
+from .gait import Cfg, State, gait_tick, start_step, workspace_views
 from .kinematics import PERM, SIGN, ChainModel, ChainState, compute
+from .nullspace import TH3_D, Target
 
 __all__ = ["Walker", "Phase", "StepRecord"]
 
@@ -125,20 +130,29 @@ class Walker:
         r, g, dt = params.robot, params.gait, params.sim.dt_s
         incl_n = max(1, int(round(gait.INCL_WINDOW_S / (gait.INCL_EVERY * dt))))
         self._ws = np.zeros(gait.workspace_size(incl_n))
-        (self._s, _, kin_buf, self._ref, self._gains, self._targets, consts, sign, dob_state,
-         dob_scal, _, _, _, cfg, model_vec, _) = workspace_views(self._ws)
-        self.kin = ChainState(kin_buf)
+        w = self._w = workspace_views(self._ws)  # the blocks by name (gait.WORKSPACE)
+        self._s, self._ref, self._gains, self._targets = w.state, w.ref, w.gains, w.targets
+        self.kin = ChainState(w.kin)
         self.dob = DisturbanceObserver(params.gains.dob_cutoff_rad_s, dt,
-                                       np.array(r.torque_limits_nm * 2), dob_state, dob_scal)
+                                       np.array(r.torque_limits_nm * 2), w.dob_state, w.dob_scal)
         self._tau = self.dob.tau
         self.touch_threshold = r.touch_threshold_n
-        sign[:] = SIGN
-        model_vec[:] = self.model.vec
-        consts[:] = (self.model.sole_center_m, gait.COG_RATE_M_S * dt, self.model.armature,
-                     r.sole_mass_kg * r.L0_m**2, dob_inertia_scale)
-        cfg[:] = (g.settle_s, g.double_support_s, g.T_s, g.D_m, g.H_m, g.descend_speed_m_s,
-                  g.blend_s, self.model.toe_m, self.model.heel_m, r.touch_threshold_n,
-                  self.model.armature, max(1, round(r.touch_debounce_s / dt)))
+        w.sign[:] = SIGN
+        w.model[:] = self.model.vec
+        c = w.consts
+        c[Const.sole_center_m] = self.model.sole_center_m
+        c[Const.cog_step_m] = gait.COG_RATE_M_S * dt
+        c[Const.armature_kgm2] = self.model.armature
+        c[Const.foot_inertia_kgm2] = r.sole_mass_kg * r.L0_m**2
+        c[Const.dob_inertia_scale] = dob_inertia_scale
+        for name, value in (("settle_s", g.settle_s), ("double_s", g.double_support_s),
+                            ("T_s", g.T_s), ("D_m", g.D_m), ("H_m", g.H_m),
+                            ("descend_m_s", g.descend_speed_m_s), ("blend_s", g.blend_s),
+                            ("toe_m", self.model.toe_m), ("heel_m", self.model.heel_m),
+                            ("touch_n", r.touch_threshold_n),
+                            ("armature_kgm2", self.model.armature),
+                            ("debounce_ticks", max(1, round(r.touch_debounce_s / dt)))):
+            w.cfg[Cfg[name]] = value
         self.set_gains(params.gains)
         self.reset(np.zeros(6), np.zeros(6))
 
@@ -146,27 +160,26 @@ class Walker:
     def set_gains(self, gains: Gains) -> None:
         """Gains in force from now on (the env changes them once per decision period)."""
         self.gains = gains
-        self._gains[:] = (gains.Kp, gains.Kv, gains.k1, gains.k2, gains.k3, gains.k4, gains.k5,
-                          gains.omega_ref_rad_s)
+        write_gains(self._gains, gains)  # by name: gains.Gain
         self.dob.set_cutoff(gains.dob_cutoff_rad_s)
 
     def reset(self, q: np.ndarray, qd: np.ndarray, support: int = 1) -> None:
         """Start standing in double support on ground known to be flat (α_s = 0)."""
         s = self._s
         s[:] = 0.0
-        s[gait.SUPPORT] = support
-        s[gait.PHASE] = gait.SETTLE
-        s[gait.INCL_ERROR] = math.nan
+        self._w.touch[:] = 0.0
+        s[State.support] = support
+        s[State.phase] = gait.SETTLE
         self.records: list[StepRecord] = []
         self.dob.reset(qd)
         compute(self.model, self.kin, 0.0, q, qd, support)
         # COG-height target: the standing posture's height above the support plane
         t = self._targets
-        t[gait.H0] = self.kin.cog[1]
-        t[gait.SX_D] = self.kin.cog[0]
-        t[gait.SY_D] = t[gait.H0]
-        t[gait.TH6_D] = self.kin.th[6]
-        start_step(0.0, s, self.kin.buf, t)
+        t[Target.h0] = self.kin.cog[1]
+        t[Target.sx_d] = self.kin.cog[0]
+        t[Target.sy_d] = t[Target.h0]
+        t[Target.th6_d] = self.kin.th[6]
+        start_step(0.0, s, self.kin.views, t)
 
     # --- the tick ---------------------------------------------------------------------------
     def step(self, t: float, q: np.ndarray, qd: np.ndarray, touch: np.ndarray,
@@ -180,27 +193,22 @@ class Walker:
         if gait_tick(t, q, qd, touch, self._ws, PERM, tau if out is None else out):
             s = self._s
             self.records.append(StepRecord(
-                step=int(s[gait.REC_STEP]), t_land_s=float(s[gait.REC_T_LAND]),
-                first_contact=gait.FIRST_CONTACT[int(s[gait.REC_FIRST])],
-                heel_strike_deg=math.degrees(s[gait.REC_HEEL_STRIKE]),
-                estimate_deg=math.degrees(s[gait.REC_EST]), support=int(s[gait.REC_SUPPORT]),
-                arc_blocked=bool(s[gait.REC_BLOCKED])))
+                step=int(s[State.rec_step]), t_land_s=float(s[State.rec_t_land]),
+                first_contact=gait.FIRST_CONTACT[int(s[State.rec_first])],
+                heel_strike_deg=math.degrees(s[State.rec_heel_strike]),
+                estimate_deg=math.degrees(s[State.rec_est]), support=int(s[State.rec_support]),
+                arc_blocked=bool(s[State.rec_blocked])))
         return tau
 
     # --- what the controller believes (read from its state) ---------------------------------
-    support = _state(gait.SUPPORT, "support leg (0 left, 1 right)", int)
-    alpha = _state(gait.ALPHA, "support plane inclination estimate α_s [rad]")
-    incl_error = _state(gait.INCL_ERROR, "latest settled inclinometer error [rad] (nan: none)")
-    sx_d = property(lambda self: float(self._targets[gait.SX_D]), doc="COG x target [m]")
-    sy_d = property(lambda self: float(self._targets[gait.SY_D]), doc="COG y target [m]")
-    h0 = property(lambda self: float(self._targets[gait.H0]),
-                  doc="COG height above the support plane [m]")
-    th6_d = property(lambda self: float(self._targets[gait.TH6_D]),
-                     doc="swing-foot link angle target θ6^d [rad]")
+    support = _state(State.support, "support leg (0 left, 1 right)", int)
+    alpha = _state(State.alpha, "support plane inclination estimate α_s [rad]")
+    sx_d = property(lambda self: float(self._targets[Target.sx_d]), doc="COG x target [m]")
+    sy_d = property(lambda self: float(self._targets[Target.sy_d]), doc="COG y target [m]")
 
     @property
     def phase(self) -> Phase:
-        return Phase(int(self._s[gait.PHASE]))
+        return Phase(int(self._s[State.phase]))
 
     @property
     def swing(self) -> int:
@@ -209,7 +217,7 @@ class Walker:
     @property
     def slope_estimate_deg(self) -> float:
         """The support plane's inclination as the controller believes it [deg]."""
-        return math.degrees(self._s[gait.ALPHA])
+        return math.degrees(self._s[State.alpha])
 
     @property
     def tip_reference(self) -> np.ndarray:
@@ -220,8 +228,8 @@ class Walker:
     def swing_clock(self) -> float:
         """Time into the current swing, pauses excluded, as a fraction of T (0 outside swing)."""
         s = self._s
-        if int(s[gait.PHASE]) in (gait.SWING, gait.ARC):
-            return float((s[gait.T_PREV] - s[gait.T_STEP] - s[gait.PAUSED_S])
+        if int(s[State.phase]) in (gait.SWING, gait.ARC):
+            return float((s[State.t_prev] - s[State.t_step] - s[State.paused_s])
                          / self.params.gait.T_s)
         return 0.0
 
@@ -231,9 +239,9 @@ class Walker:
         Tip and foot-angle errors are zero outside single support (no tip reference then).
         """
         k, ref, tg = self.kin, self._ref, self._targets
-        moving = int(self._s[gait.PHASE]) in (gait.SWING, gait.ARC)
+        moving = int(self._s[State.phase]) in (gait.SWING, gait.ARC)
         ex = ref[0, 0] - k.pts[7, 0] if moving else 0.0
         ey = ref[0, 1] - k.pts[7, 1] if moving else 0.0
-        e6 = tg[gait.TH6_D] - k.th[6] if moving else 0.0
-        return (float(ex), float(ey), float(tg[gait.SX_D] - k.cog[0]),
-                float(tg[gait.SY_D] - k.cog[1]), float(0.5 * math.pi - k.th[3]), float(e6))
+        e6 = tg[Target.th6_d] - k.th[6] if moving else 0.0
+        return (float(ex), float(ey), float(tg[Target.sx_d] - k.cog[0]),
+                float(tg[Target.sy_d] - k.cog[1]), float(TH3_D - k.th[3]), float(e6))
