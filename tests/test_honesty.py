@@ -94,24 +94,27 @@ sys.meta_path.insert(0, Block(BLOCKED))
 """
 
 
-def test_controller_runs_without_gymnasium_and_mujoco_installed():
-    code = _BLOCK.replace("BLOCKED", repr({"gymnasium", "mujoco"})) + (
-        "import numpy as np\n"
-        "from biped_slope_env.params import DEFAULT_PARAMS\n"
-        "from biped_slope_env.controller.walker import Walker\n"
-        "w = Walker(DEFAULT_PARAMS)\n"
-        "tau = w.step(0.0, np.zeros(6), np.zeros(6), np.full(4, 10.0))\n"
-        "assert tau.shape == (6,) and np.all(np.isfinite(tau))\n")
+def _run_without(blocked: set[str], *lines: str) -> None:
+    """Run ``lines`` in a fresh interpreter where importing ``blocked`` packages fails."""
+    code = _BLOCK.replace("BLOCKED", repr(blocked)) + "\n".join(lines) + "\n"
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert res.returncode == 0, res.stdout + res.stderr
+
+
+def test_controller_runs_without_gymnasium_and_mujoco_installed():
+    _run_without({"gymnasium", "mujoco"},
+                 "import numpy as np",
+                 "from biped_slope_env.params import DEFAULT_PARAMS",
+                 "from biped_slope_env.controller.walker import Walker",
+                 "w = Walker(DEFAULT_PARAMS)",
+                 "tau = w.step(0.0, np.zeros(6), np.zeros(6), np.full(4, 10.0))",
+                 "assert tau.shape == (6,) and np.all(np.isfinite(tau))")
 
 
 def test_plant_and_run_import_without_gymnasium():
-    code = _BLOCK.replace("BLOCKED", repr({"gymnasium"})) + (
-        "from biped_slope_env.params import DEFAULT_PARAMS\n"
-        "from biped_slope_env.run import run_episode\n"
-        "from biped_slope_env.terrain import Terrain\n"
-        "sim, log = run_episode(DEFAULT_PARAMS, Terrain([]), steps=1)\n"
-        "assert log.steps == 1 and not log.fallen\n")
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert res.returncode == 0, res.stdout + res.stderr
+    _run_without({"gymnasium"},
+                 "from biped_slope_env.params import DEFAULT_PARAMS",
+                 "from biped_slope_env.run import run_episode",
+                 "from biped_slope_env.terrain import Terrain",
+                 "sim, log = run_episode(DEFAULT_PARAMS, Terrain([]), steps=1)",
+                 "assert log.steps == 1 and not log.fallen")
