@@ -205,5 +205,6 @@ def test_inclinometer_recovers_gravity_from_a_static_swing_leg(delta_deg):
     qc, h = st.q.copy(), 1e-6
     tau = np.array([(potential(qc + h * e) - potential(qc - h * e)) / (2 * h)
                     for e in np.eye(6)])
-    err, scale = inclinometer.swing_gravity_error(st.views, MODEL.vec, tau, np.zeros(6), 0.0)
+    err, scale = inclinometer.swing_gravity_error(st.views, kinematics.model_views(MODEL.vec),
+                                                  tau, np.zeros(6), 0.0)
     assert err == pytest.approx(delta, abs=1e-6) and scale == pytest.approx(1.0, abs=1e-6)

@@ -45,14 +45,14 @@ Scratch = SCRATCH.Views
 _S0, _S1 = SCRATCH.start, SCRATCH.stop
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def scratch_views(buf):
     """A scratch block as ``Scratch``: ẍ_cmd, ψ, q̈_cmd (chain), q̈_cmd (physical), J_n."""
     return Scratch(buf[_S0.xdd_cmd:_S1.xdd_cmd], buf[_S0.psi:_S1.psi], buf[_S0.qdd:_S1.qdd],
                    buf[_S0.qdd_phys:_S1.qdd_phys], buf[_S0.Jn:_S1.Jn])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def joint_command(m, support, alpha, kin, w, perm, qd_phys):
     """Torques for this tick, written into the DOB's ``tau`` row.
 

@@ -28,7 +28,7 @@ from .command import SCRATCH, Const, joint_command
 from .dob import DOB_STATE_SHAPE, DobRow, DobScalar
 from .gains import Gain
 from .inclinometer import swing_gravity_error
-from .kinematics import KIN, MODEL, chain_kinematics, kin_views, to_chain
+from .kinematics import KIN, MODEL, chain_kinematics, kin_views, model_views, to_chain
 from .layout import Block, fields
 from .nullspace import Target
 from .slope import Arc, arc_reference, arc_start, arc_stop, slope_from_foot_angle
@@ -114,7 +114,7 @@ def workspace_size(incl_n: int) -> int:
     return WORKSPACE.size + incl_n
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def workspace_views(ws):
     """The workspace as ``Workspace``: its blocks by name (in Python and in compiled code)."""
     return Workspace(
@@ -201,9 +201,9 @@ def gait_tick(t, q, qd, touch, ws, perm, out):
     describe the landing)."""
     w = workspace_views(ws)
     s, cfg = w.state, w.cfg
-    kin = kin_views(w.kin)
+    kin, mv = kin_views(w.kin), model_views(w.model)
     s[State.tick] += 1
-    chain_kinematics(s[State.alpha], q, qd, int(s[State.support]), perm, w.sign, w.model, w.kin)
+    chain_kinematics(s[State.alpha], q, qd, int(s[State.support]), perm, w.sign, mv, kin)
     on = _debounce(touch, cfg[Cfg.touch_n], cfg[Cfg.debounce_ticks], w.touch)
     sw = 2 * (1 - int(s[State.support]))
     sp = 2 * int(s[State.support])
@@ -213,10 +213,11 @@ def gait_tick(t, q, qd, touch, ws, perm, out):
     landed = False
     if phase == SETTLE or phase == DOUBLE:
         hold = True
-        landed = _double_support(t, q, qd, perm, w, kin, sw_toe and sw_heel and sp_toe and sp_heel)
+        landed = _double_support(t, q, qd, perm, w, kin, mv,
+                                 sw_toe and sw_heel and sp_toe and sp_heel)
     else:
         hold = False
-        _single_support(t, qd, perm, w, kin, sw_toe, sw_heel, sp_toe, sp_heel)
+        _single_support(t, qd, perm, w, kin, mv, sw_toe, sw_heel, sp_toe, sp_heel)
     m = 0 if hold else (3 if int(s[State.phase]) == ARC else 2)
     # Eq. 4, the COG targets, Eq. 5-12 and the DOB (command.py)
     joint_command(m, int(s[State.support]), s[State.alpha], kin, w, perm, qd)
@@ -226,7 +227,7 @@ def gait_tick(t, q, qd, touch, ws, perm, out):
     return landed
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _debounce(touch, threshold, need, tb):
     """The touch sensors' on/off states: a sensor changes state once its raw reading (force over
     ``threshold``) has disagreed with it for ``need`` ticks in a row (1: the raw reading).
@@ -246,8 +247,8 @@ def _debounce(touch, threshold, need, tb):
 
 
 # --- phases -----------------------------------------------------------------------------------
-@njit(cache=True)
-def _double_support(t, q, qd, perm, w, kin, all_four_on):
+@njit(cache=True, inline="always")
+def _double_support(t, q, qd, perm, w, kin, mv, all_four_on):
     """SETTLE and DOUBLE: joints damped; the estimate refined (Eq. 19); then the next swing."""
     s, cfg = w.state, w.cfg
     phase = int(s[State.phase])
@@ -264,12 +265,12 @@ def _double_support(t, q, qd, perm, w, kin, all_four_on):
         _land(s)
     s[State.phase] = SWING
     s[State.t_phase] = t
-    chain_kinematics(s[State.alpha], q, qd, int(s[State.support]), perm, w.sign, w.model, w.kin)
+    chain_kinematics(s[State.alpha], q, qd, int(s[State.support]), perm, w.sign, mv, kin)
     start_step(t, s, kin, w.targets)
     return landed
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _land(s):
     """Swap roles: the landed foot becomes the support with α_s = its estimate (Eq. 20 next)."""
     est = s[State.est_sum] / s[State.est_n] if s[State.est_n] > 0 else s[State.heel_strike]
@@ -286,7 +287,7 @@ def _land(s):
     s[State.alpha] = est
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def start_step(t, s, kin, targets):
     """A new step begins at ``t`` from the posture in ``kin`` (this tick's ``Kin``)."""
     s[State.t_step] = t
@@ -306,8 +307,8 @@ def start_step(t, s, kin, targets):
     s[State.t_prev] = t
 
 
-@njit(cache=True)
-def _single_support(t, qd, perm, w, kin, sw_toe, sw_heel, sp_toe, sp_heel):
+@njit(cache=True, inline="always")
+def _single_support(t, qd, perm, w, kin, mv, sw_toe, sw_heel, sp_toe, sp_heel):
     """SWING (Eq. 2-3, 20, with the inclinometer) and ARC (Eq. 13-18)."""
     s, cfg, arc, ref, targets = w.state, w.cfg, w.arc, w.ref, w.targets
     pts, th = kin.pts, kin.th
@@ -318,7 +319,7 @@ def _single_support(t, qd, perm, w, kin, sw_toe, sw_heel, sp_toe, sp_heel):
         if airborne and s[State.airborne_since] == math.inf:
             s[State.airborne_since] = t
         if airborne and t - s[State.t_step] - s[State.paused_s] > INCL_MIN_SWING_S:
-            _inclinometer(w, kin, qd, perm, dt)
+            _inclinometer(w, kin, mv, qd, perm, dt)
         # hover (hold the step clock) while a large correction of α_s is still due
         if s[State.pending] > PAUSE_ABOVE_RAD and s[State.paused_s] < MAX_PAUSE_S:
             s[State.paused_s] += dt
@@ -368,8 +369,8 @@ def _single_support(t, qd, perm, w, kin, sw_toe, sw_heel, sp_toe, sp_heel):
     targets[Target.th6_d] = th_ref  # Eq. 17-18
 
 
-@njit(cache=True)
-def _inclinometer(w, kin, qd, perm, dt):
+@njit(cache=True, inline="always")
+def _inclinometer(w, kin, mv, qd, perm, dt):
     """Gravity from the swing leg's torques; re-anchor α_s when it has settled."""
     s, incl = w.state, w.incl
     if int(s[State.tick]) % INCL_EVERY == 0:
@@ -382,7 +383,7 @@ def _inclinometer(w, kin, qd, perm, dt):
         for k in range(6):
             qdd_phys[k] = (qd[k] - dob[DobRow.qd_prev, k]) / w.dob_scal[DobScalar.dt]
         to_chain(qdd_phys, support, perm, w.sign, w.incl_qdd)
-        err, scale = swing_gravity_error(kin, w.model, w.incl_tau, w.incl_qdd,
+        err, scale = swing_gravity_error(kin, mv, w.incl_tau, w.incl_qdd,
                                          w.cfg[Cfg.armature_kgm2])
         n = incl.size
         if abs(scale - 1.0) < INCL_SCALE_TOL:
@@ -405,7 +406,7 @@ def _inclinometer(w, kin, qd, perm, dt):
     s[State.pending] = abs(s[State.target_alpha] - s[State.alpha])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _touchdown(t, s, th):
     """Both ends touch: Eq. 19, then double support."""
     s[State.heel_strike] = slope_from_foot_angle(th[6])

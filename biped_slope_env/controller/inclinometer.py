@@ -31,24 +31,22 @@ import math
 import numpy as np
 from numba import njit
 
-from .kinematics import model_views
-
 __all__ = ["swing_gravity_error"]
 
 GRAVITY = 9.81  # [m/s²]
 
 
-@njit(cache=True)
-def swing_gravity_error(kin, model, tau_chain, qdd, armature):
+@njit(cache=True, inline="always")
+def swing_gravity_error(kin, mv, tau_chain, qdd, armature):
     """(Δ [rad], scale) from the swing leg's torques; scale ≈ 1 when the model fits.
 
-    ``kin`` is this tick's ``Kin``; ``model`` a ``ChainModel.vec``; ``tau_chain`` the torque
+    ``kin`` is this tick's ``Kin``; ``mv`` the ``Model`` (``kinematics.model_views``);
+    ``tau_chain`` the torque
     applied last tick and ``qdd`` the acceleration it caused (the encoder velocities' change
     over one tick), both in chain order (``kinematics.to_chain``); ``armature`` the motors'
     [kg m²].
     """
     pts, th, thd = kin.pts, kin.th, kin.thd
-    mv = model_views(model)
     lengths, masses = mv.lengths, mv.masses
     # absolute angular accelerations of the links on the path to the swing sole (θ3 is off it)
     acc = np.empty(7)

@@ -83,7 +83,7 @@ _K0, _K1, _KS = KIN.start, KIN.stop, KIN.shape
 _M0, _M1 = MODEL.start, MODEL.stop
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def kin_views(buf):
     """A ChainState buffer as ``Kin`` (named views; in Python and in compiled code alike)."""
     return Kin(buf[_K0.q:_K1.q], buf[_K0.qd:_K1.qd], buf[_K0.pts:_K1.pts].reshape(_KS.pts),
@@ -93,21 +93,21 @@ def kin_views(buf):
                buf[_K0.Mdiag:_K1.Mdiag], buf[_K0.tipv:_K1.tipv])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def model_views(vec):
     """A ChainModel vector as ``Model`` (named views)."""
     return Model(vec[_M0.lengths:_M1.lengths], vec[_M0.masses:_M1.masses],
                  vec[_M0.distal_mass:_M1.distal_mass], vec[_M0.total_mass:_M1.total_mass])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def to_chain(phys, support, perm, sign, out):
     """Physical joint order -> chain order (q1..q6) for support leg ``support``, into ``out``."""
     for i in range(6):
         out[i] = sign[i] * phys[perm[support, i]]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def to_physical(chain, support, perm, sign, out):
     """Chain order (q1..q6) -> physical joint order, into ``out`` (the inverse of to_chain)."""
     for i in range(6):
@@ -159,17 +159,15 @@ class ChainState:
 
 
 @njit(cache=True, fastmath=False)
-def chain_kinematics(alpha, q_phys, qd_phys, support, perm, sign, model, buf):
+def chain_kinematics(alpha, q_phys, qd_phys, support, perm, sign, mv, k):
     """Positions, absolute angles, tip Jacobian (with J̇q̇), COG and its Jacobian.
 
     ``q_phys``/``qd_phys`` are the six encoder readings in physical order; ``support`` is the
-    support leg (0 left, 1 right); ``model`` is ``ChainModel.vec``. The results are written
-    into ``buf`` (a ``ChainState.buf``).
+    support leg (0 left, 1 right); ``mv`` is the ``Model`` (``model_views(ChainModel.vec)``).
+    The results are written into ``k``, a ``Kin`` (``kin_views`` of a ``ChainState.buf``).
     """
-    k = kin_views(buf)
     q, qd, pts, th, thd = k.q, k.qd, k.pts, k.th, k.thd
     Jt, dJdq, cog, Jc, Mdiag, tipv = k.Jt, k.dJdq, k.cog, k.Jc, k.Mdiag, k.tipv
-    mv = model_views(model)
     lengths, masses, distal_mass = mv.lengths, mv.masses, mv.distal_mass
     total_mass = mv.total_mass[0]
     to_chain(q_phys, support, perm, sign, q)
@@ -252,5 +250,6 @@ def chain_kinematics(alpha, q_phys, qd_phys, support, perm, sign, model, buf):
 def compute(model: ChainModel, state: ChainState, alpha: float, q_phys: np.ndarray,
             qd_phys: np.ndarray, support: int) -> ChainState:
     """Fill ``state`` for encoder readings ``q_phys``, ``qd_phys`` (physical order)."""
-    chain_kinematics(alpha, q_phys, qd_phys, support, PERM, SIGN, model.vec, state.buf)
+    chain_kinematics(alpha, q_phys, qd_phys, support, PERM, SIGN, model_views(model.vec),
+                     state.views)
     return state

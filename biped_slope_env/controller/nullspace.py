@@ -42,7 +42,7 @@ Target = fields("Target", (
 ))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def null_space_vector(kin, gains, targets, psi):
     """ψ of Eq. 12 (descent form), written into ``psi``.
 
