@@ -16,7 +16,8 @@ The plant exposes what the real robot's sensors give (``q``, ``qd``: encoders an
 velocities, physical order; ``touch``: the four touch forces), the motors' inputs (``ctrl``),
 and, for scoring and fall detection only, named ground-truth accessors in the manner of
 dm_control's ``Physics`` (``hip_x_m()``, ``hip_z_m()``, ``torso_pitch_rad()``,
-``sole_point(side)``, ``non_foot_ground_contact()``). The controller sees only the former.
+``foot_pitch_rad(side)``, ``sole_point(side)``, ``non_foot_ground_contact()``). The
+controller sees only the former.
 """
 
 from __future__ import annotations
@@ -206,6 +207,7 @@ class Plant:
             i for i in range(m.ngeom) if m.body_rootid[m.geom_bodyid[i]] == self.torso_id
         )
         self.sole_site = {s: m.site(f"{s}_sole_pt").id for s in "LR"}
+        self._foot_body = {s: m.body(f"{s}_foot").id for s in "LR"}
         self._root_x, self._root_z, self._root_pitch = (
             int(m.jnt_qposadr[m.joint(j).id]) for j in ("root_x", "root_z", "root_pitch"))
         sd = self.data.sensordata
@@ -295,6 +297,11 @@ class Plant:
     def torso_pitch_rad(self) -> float:
         """The torso's true pitch from upright [rad] (positive leaning back)."""
         return float(self.data.qpos[self._root_pitch])
+
+    def foot_pitch_rad(self, side: str) -> float:
+        """The inclination of a foot's sole, "L" or "R" [rad] (positive toe up)."""
+        R = self.data.xmat[self._foot_body[side]].reshape(3, 3)
+        return math.atan2(R[2, 0], R[0, 0])
 
     def sole_point(self, side: str) -> tuple[float, float]:
         p = self.data.site_xpos[self.sole_site[side]]

@@ -17,6 +17,7 @@ from .plant import Plant
 from .terrain import Terrain
 
 __all__ = ["Simulation", "EpisodeLog", "StepTruth", "LandingTracker", "run_episode",
+           "support_roll_deg",
            "FALL_HIP_HEIGHT_M",
            "FALL_TILT_RAD", "STICK_POINTS", "step_truth", "stick_points"]
 
@@ -70,6 +71,10 @@ class EpisodeLog:
     truth: list = field(default_factory=list)  # StepTruth per landing
     max_abs_tau: np.ndarray = field(default_factory=lambda: np.zeros(6))
     saturated_ticks: int = 0
+    # the support foot's largest roll in single support relative to the ground under it: the
+    # smaller of its angles to the plane under its heel and the plane under its toe (a foot lying
+    # on either plane rolls 0; one pivoting on a ridge rolls by its angle to both) [deg]
+    max_support_roll_deg: float = 0.0
     ticks: int = 0
     fallen: bool = False
     fall_reason: str = ""
@@ -204,8 +209,11 @@ def run_episode(params: Params = DEFAULT_PARAMS, terrain: Terrain | None = None,
         np.maximum(log.max_abs_tau, np.abs(tau), out=log.max_abs_tau)
         log.saturated_ticks += bool(np.any(np.abs(tau) >= limits - 1e-9))
         log.ticks += 1
-        if i % check_every == 0 and sim.check_fall():
-            break
+        if i % check_every == 0:
+            if sim.check_fall():
+                break
+            if w.phase in (Phase.SWING, Phase.ARC):
+                log.max_support_roll_deg = max(log.max_support_roll_deg, support_roll_deg(sim))
         if record_every and i % record_every == 0:
             _record(log, sim, tau)
         landings.update()
@@ -213,6 +221,15 @@ def run_episode(params: Params = DEFAULT_PARAMS, terrain: Terrain | None = None,
             break
     log.fallen, log.fall_reason, log.steps = sim.fallen, sim.fall_reason, len(w.records)
     return sim, log
+
+
+def support_roll_deg(sim: Simulation) -> float:
+    """The support foot's angle to the ground under it (``EpisodeLog.max_support_roll_deg``)."""
+    side = "LR"[sim.walker.support]
+    heel, _, toe = _foot_span(sim, side)
+    pitch = math.degrees(sim.plant.foot_pitch_rad(side))
+    ter = sim.plant.terrain
+    return min(abs(pitch - ter.angle_deg(heel)), abs(pitch - ter.angle_deg(toe)))
 
 
 def _foot_span(sim: Simulation, side: str) -> tuple[float, float, float]:
