@@ -18,6 +18,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from biped_slope_env.fileio import save_figure
+
 
 def read_scalars(run: pathlib.Path, tag: str) -> tuple[np.ndarray, np.ndarray]:
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
@@ -69,8 +71,7 @@ def main(argv=None) -> int:
     fig.suptitle(f"PPO learning curves: {', '.join(map(str, runs))}")
     fig.tight_layout()
     out = pathlib.Path(args.out or runs[0] / "learning_curve.png")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
+    save_figure(fig, out, dpi=110)
     print(f"wrote {out}")
     return 0
 

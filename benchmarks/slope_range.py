@@ -27,7 +27,7 @@ import time
 
 import numpy as np
 
-from biped_slope_env.fileio import atomic_path, atomic_write_text
+from biped_slope_env.fileio import atomic_write_text, save_figure
 from biped_slope_env.params import DEFAULT_PARAMS
 from biped_slope_env.run import run_episode
 from biped_slope_env.terrain import Terrain
@@ -191,8 +191,7 @@ def heatmap(rows: list[dict], path: pathlib.Path) -> None:
     if bad_est.any():
         ax.legend(loc="upper right", fontsize=8)
     fig.tight_layout()
-    with atomic_path(path, suffix=".png") as tmp:
-        fig.savefig(tmp, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
 
 

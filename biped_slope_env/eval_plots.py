@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .env import GAIN_NAMES  # noqa: E402
-from .fileio import atomic_path  # noqa: E402
+from .fileio import save_figure  # noqa: E402
 from .params import DEFAULT_PARAMS  # noqa: E402
 from .plots import stick_diagram  # noqa: E402
 from .run import EpisodeLog  # noqa: E402
@@ -22,8 +22,7 @@ __all__ = ["write_all", "comparison_chart"]
 
 def _save(fig, path: pathlib.Path) -> pathlib.Path:
     fig.tight_layout(rect=(0, 0.12 if fig.legends else 0, 1, 1))
-    with atomic_path(path, suffix=".png") as tmp:
-        fig.savefig(tmp, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path
 

@@ -1,7 +1,8 @@
 """Files written so that a crash never leaves half of one: a temporary file, then a rename.
 
 ``atomic_path`` is the one pattern; every writer of the project (results, plots, videos, SB3
-models and VecNormalize statistics) goes through it.
+models and VecNormalize statistics) goes through it, text by ``atomic_write_text`` and figures
+by ``save_figure``.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ import pathlib
 import tempfile
 from collections.abc import Iterator
 
-__all__ = ["atomic_path", "atomic_write_text"]
+__all__ = ["atomic_path", "atomic_write_text", "save_figure"]
 
 
 @contextlib.contextmanager
@@ -41,3 +42,11 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> None:
     """Write ``text`` to ``path`` through a temporary file in the same folder and a rename."""
     with atomic_path(path) as tmp:
         tmp.write_text(text)
+
+
+def save_figure(fig, path: str | os.PathLike, dpi: int = 110) -> pathlib.Path:
+    """``fig.savefig`` (a matplotlib figure; the format from the name) through ``atomic_path``."""
+    path = pathlib.Path(path)
+    with atomic_path(path, suffix=path.suffix) as tmp:
+        fig.savefig(tmp, dpi=dpi)
+    return path

@@ -14,6 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .fileio import save_figure  # noqa: E402
 from .run import EpisodeLog  # noqa: E402
 from .terrain import Terrain  # noqa: E402
 
@@ -106,8 +107,7 @@ def save_paper_figures(log: EpisodeLog, terrain: Terrain, out: str | pathlib.Pat
                       ("fig10_cog.png", cog_tracking(log)),
                       ("fig11_tip.png", tip_tracking(log))):
         fig.tight_layout()
-        path = out / name
-        fig.savefig(path, dpi=120)
+        path = save_figure(fig, out / name, dpi=120)
         plt.close(fig)
         written.append(path)
     return written
