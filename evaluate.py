@@ -153,7 +153,8 @@ def main(argv=None) -> int:
 
     from biped_slope_env.controller import COMPILE_NOTE, compiled_on_disk
 
-    console = Console()
+    # on a terminal rich fits the table to it; in a log file it would squash it to 80 columns
+    console = Console() if sys.stdout.isatty() else Console(width=160)
     specs = args.policy or ["baseline"]
     try:
         names = [policy_name(s) for s in specs]  # fail fast, before any episode runs
