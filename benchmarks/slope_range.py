@@ -188,8 +188,8 @@ def heatmap(rows: list[dict], path: pathlib.Path) -> None:
     ax.set_title("Hand-tuned controller over single slopes: steps walked of 10 "
                  "(10 = walked the course; fewer = fell there)")
     fig.colorbar(im, ax=ax, label="steps walked", ticks=range(0, COURSE_STEPS + 1))
-    if bad_est.any():
-        ax.legend(loc="upper right", fontsize=8)
+    if bad_est.any():  # below the axes, clear of the data
+        ax.legend(loc="upper right", bbox_to_anchor=(1.0, -0.07), fontsize=8, frameon=False)
     fig.tight_layout()
     save_figure(fig, path, dpi=110)
     plt.close(fig)
@@ -201,8 +201,17 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--sweep", action="store_true", help="the start x angle sweep and ridges")
     ap.add_argument("--out", default="results/sweep", help="folder for the sweep's files")
+    ap.add_argument("--replot", metavar="SWEEP_JSON",
+                    help="redraw heatmap.png and summary.md in --out from a sweep.json")
     args = ap.parse_args()
-    if args.sweep:
+    if args.replot:
+        data = json.loads(pathlib.Path(args.replot).read_text())
+        out = pathlib.Path(args.out)
+        heatmap(data["rows"], out / "heatmap.png")
+        atomic_write_text(out / "summary.md", summary(data["rows"], data["wall_s"],
+                                                      data["workers"]))
+        print(f"wrote {out / 'heatmap.png'}, {out / 'summary.md'}")
+    elif args.sweep:
         sweep(pathlib.Path(args.out), args.workers)
     else:
         table(args.steps, args.workers)
