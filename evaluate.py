@@ -19,6 +19,9 @@ Each episode draws its own nuisances (the slopes' start and angle jittered by up
 repeated episodes are independent and the confidence intervals hold; --exact walks the grounds
 as given (the paper's own case: --slope-set paper --exact). A course is --steps steps long
 (default 10, about 1.0 m); a warning names any segment that starts beyond its reach.
+``--condition NAME=VALUE`` (repeatable) fixes a task condition for every episode, named sets
+and custom grounds alike (``--condition step_period_s=1.2 --condition payload_kg=3``); the
+conditions of every episode are in episodes.json.
 
 Written to --out (each file atomically):
   results.json    per policy and set: success rate (walked the course without falling) with a
@@ -52,7 +55,13 @@ from biped_slope_env.benchmark import (
     suite,
     write_results,
 )
-from biped_slope_env.benchmark.suites import course_reach_m, unreached_segments, with_course
+from biped_slope_env.benchmark.suites import (
+    course_reach_m,
+    unreached_segments,
+    with_conditions,
+    with_course,
+)
+from biped_slope_env.env import CONDITIONS, check_condition
 from biped_slope_env.fileio import atomic_path
 from biped_slope_env.terrain import parse_terrain
 from biped_slope_env.workers import process_pool
@@ -76,6 +85,10 @@ def parse_args(argv=None):
     ap.add_argument("--steps", type=int, default=DEFAULT_STEPS,
                     help="course length in steps: an episode succeeds when it lands this many "
                          "without falling (default: %(default)s, about 1.0 m)")
+    ap.add_argument("--condition", action="append", default=None, metavar="NAME=VALUE",
+                    help="fix a task condition for every episode, e.g. step_period_s=1.2 or "
+                         "payload_kg=3 (repeatable; names: "
+                         + ", ".join(CONDITIONS) + "); it overrides a set's own")
     ap.add_argument("--exact", action="store_true",
                     help="walk the named terrains exactly, without the per-episode nuisances "
                          "(terrain jitter and friction; benchmark.PERTURBATION) that make "
@@ -116,7 +129,25 @@ def build_sets(args) -> list[tuple[str, list[EpisodeSpec]]]:
         sets.append((f"terrain:{text}", specs))
     if args.steps != DEFAULT_STEPS:
         sets = [(name, [with_course(s, args.steps) for s in specs]) for name, specs in sets]
+    fixed = parse_conditions(args.condition or [])
+    if fixed:
+        sets = [(name, [with_conditions(s, fixed) for s in specs]) for name, specs in sets]
     return sets
+
+
+def parse_conditions(items: list[str]) -> dict[str, float]:
+    """``["payload_kg=3", ...]`` as {name: value}, checked as the env checks them."""
+    out = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep:
+            raise ValueError(f"--condition {item!r}: expected NAME=VALUE, e.g. payload_kg=3")
+        try:
+            number = float(value)
+        except ValueError:
+            raise ValueError(f"--condition {item!r}: {value!r} is not a number") from None
+        out[name.strip()] = check_condition(name.strip(), number)
+    return out
 
 
 def course_warnings(args) -> list[str]:

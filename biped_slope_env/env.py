@@ -22,7 +22,7 @@ from .terrain import slope_set as _slope_set
 
 __all__ = ["BipedSlopeEnv", "GAIN_NAMES", "OBSERVATION_STRUCTURE", "observation_field",
            "CONTROLLER_OBSERVATION_STRUCTURE", "OBS_SIZE", "CONTROLLER_OBS_SIZE", "REWARD_TERMS",
-           "CONDITIONS"]
+           "CONDITIONS", "check_condition"]
 
 # the action's entries: residuals on these gains (params.TUNABLE_GAINS, fields of Gains)
 GAIN_NAMES = TUNABLE_GAINS
@@ -97,6 +97,13 @@ CONDITIONS = {
 
 def _condition(name: str, value) -> tuple[float, float]:
     return _range(name, value, *CONDITIONS[name][:2])
+
+
+def check_condition(name: str, value) -> float:
+    """A task condition fixed to one number, checked as ``make`` checks it (``ValueError``)."""
+    if name not in CONDITIONS:
+        raise ValueError(f"unknown condition {name!r}: one of {', '.join(CONDITIONS)}")
+    return _condition(name, value)[0]
 
 
 def _range(name: str, value, lo: float, hi: float) -> tuple[float, float]:

@@ -203,3 +203,40 @@ def test_train_rounds_up_to_whole_rollouts_and_logs_progress_without_a_terminal(
     assert lines and all("/128 " in ln for ln in lines), res.stdout
     assert "eval at 64" in lines[0]
     assert json.loads((out / "summary.json").read_text())["timesteps"] == 128
+
+
+# --- --condition ---------------------------------------------------------------------------
+def test_condition_reaches_the_plant_and_is_recorded(tmp_path):
+    """``--condition payload_kg=3``: every episode's spec carries it, and the env made from a
+    spec (as benchmark.run_policy_episode makes it) has a 3 kg payload in its MuJoCo model."""
+    import gymnasium as gym
+
+    args = evaluate.parse_args(["--slope-set", "mixed", "--episodes", "3", "--condition",
+                                "payload_kg=3", "--condition", "step_period_s=1.5"])
+    specs = evaluate.build_sets(args)[0][1]
+    assert all(s.conditions["payload_kg"] == 3.0 and s.conditions["step_period_s"] == 1.5
+               for s in specs)
+    assert all("friction" in s.conditions for s in specs)  # the nuisances are kept
+    env = gym.make("BipedSlope-v0", **specs[0].conditions)
+    env.reset(seed=specs[0].seed, options={"terrain": specs[0].terrain})
+    plant = env.unwrapped.sim.plant
+    assert plant.model.body_mass[plant.model.body("payload").id] == 3.0
+    assert env.unwrapped.sim.walker.params.gait.T_s == 1.5
+    env.close()
+    out = tmp_path / "res"
+    assert evaluate.main(["--slope-set", "flat", "--exact", "--steps", "1", "--no-plots",
+                          "--condition", "payload_kg=3", "--out", str(out)]) == 0
+    episodes = json.loads((out / "episodes.json").read_text())
+    assert episodes[0]["conditions"]["payload_kg"] == 3.0
+
+
+@pytest.mark.parametrize("item, words", [
+    ("payload_kg=30", "payload_kg = 30.0: must lie within [0.0, 10.0]"),
+    ("mass=3", "unknown condition 'mass'"),
+    ("payload_kg", "expected NAME=VALUE"),
+    ("payload_kg=heavy", "is not a number"),
+])
+def test_bad_condition_is_the_envs_one_line_error(tmp_path, capsys, item, words):
+    assert evaluate.main(["--condition", item, "--out", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and words in err[0], err

@@ -36,7 +36,7 @@ from ..params import DEFAULT_PARAMS, GaitParams
 from ..terrain import MIN_START_M, SLOPE_SETS, Terrain, sample_terrain, slope_set
 
 __all__ = ["EpisodeSpec", "suite", "perturbed", "PERTURBATION", "SUITE_NAMES", "course_reach_m",
-           "unreached_segments", "with_course"]
+           "unreached_segments", "with_course", "with_conditions"]
 
 
 @dataclass(frozen=True)
@@ -146,3 +146,8 @@ def with_course(spec: EpisodeSpec, steps: int) -> EpisodeSpec:
     """``spec`` walked for ``steps`` steps (the env's ``course_steps``), recorded in its
     conditions."""
     return dataclasses.replace(spec, conditions={**spec.conditions, "course_steps": int(steps)})
+
+
+def with_conditions(spec: EpisodeSpec, conditions: dict) -> EpisodeSpec:
+    """``spec`` with ``conditions`` fixed (they override the spec's own and its nuisances')."""
+    return dataclasses.replace(spec, conditions={**spec.conditions, **conditions})
