@@ -7,7 +7,8 @@ import math
 import numpy as np
 from scipy import stats
 
-__all__ = ["METRICS", "wilson_interval", "paired_success", "mean_ci", "aggregate"]
+__all__ = ["METRICS", "wilson_interval", "paired_success", "mean_ci", "aggregate",
+           "stratified_bootstrap_ci", "paired_bootstrap_ci", "holm"]
 
 # per-episode measurements averaged per results row, each with its 95% half-width "<key>_ci95"
 METRICS = ("distance_m", "slope_error_deg", "cog_rms_m", "torso_rms_deg", "energy_j", "return")
@@ -64,3 +65,49 @@ def aggregate(policy: str, slope_set_name: str, records: list[dict]) -> dict:
     names = records[0]["gains_mean"].keys()
     row["gains_mean"] = {g: float(np.mean([r["gains_mean"][g] for r in records])) for g in names}
     return row
+
+
+def _strata_index(strata) -> list[np.ndarray]:
+    strata = np.asarray(strata)
+    return [np.flatnonzero(strata == k) for k in dict.fromkeys(strata.tolist())]
+
+
+def stratified_bootstrap_ci(values, strata=None, n_boot: int = 10_000, level: float = 0.95,
+                            seed: int = 0) -> tuple[float, float, float]:
+    """(mean, low, high): the mean of ``values`` with a percentile bootstrap interval that
+    resamples within each stratum (each cell keeps its size, as the suite that drew it did).
+
+    ``values`` are per-episode scores (1/0 for success); ``strata`` a label per episode (None:
+    one stratum). With every stratum constant the interval is the mean itself: the spread comes
+    from within the cells, not from how many episodes each cell happened to get.
+    """
+    v = np.asarray(values, dtype=float)
+    groups = _strata_index(np.zeros(len(v)) if strata is None else strata)
+    rng = np.random.default_rng(seed)
+    total = np.zeros(n_boot)
+    for idx in groups:
+        picks = rng.integers(0, len(idx), (n_boot, len(idx)))
+        total += v[idx][picks].sum(axis=1)
+    boots = total / len(v)
+    a = (1.0 - level) / 2
+    return float(v.mean()), float(np.quantile(boots, a)), float(np.quantile(boots, 1 - a))
+
+
+def paired_bootstrap_ci(a, b, strata=None, n_boot: int = 10_000, level: float = 0.95,
+                        seed: int = 0) -> tuple[float, float, float]:
+    """(mean difference, low, high) of ``a - b`` on the same episodes, resampling episodes
+    (within strata), so that both policies are always compared on the same draws."""
+    d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
+    return stratified_bootstrap_ci(d, strata, n_boot, level, seed)
+
+
+def holm(p_values) -> list[float]:
+    """Holm-Bonferroni adjusted p-values (in the order given): controls the family-wise error
+    over all the comparisons made."""
+    p = np.asarray(p_values, dtype=float)
+    m = len(p)
+    order = np.argsort(p)
+    adjusted = np.maximum.accumulate((m - np.arange(m)) * p[order])
+    out = np.empty(m)
+    out[order] = np.minimum(adjusted, 1.0)
+    return out.tolist()

@@ -1,0 +1,50 @@
+"""The benchmark's statistics on cases whose answers are known."""
+
+import math
+
+import numpy as np
+import pytest
+
+from biped_slope_env.benchmark.stats import (
+    holm,
+    paired_bootstrap_ci,
+    stratified_bootstrap_ci,
+    wilson_interval,
+)
+
+
+def test_bootstrap_of_a_success_rate_matches_the_binomial_interval():
+    values = np.array([1] * 200 + [0] * 200)
+    mean, lo, hi = stratified_bootstrap_ci(values, n_boot=20_000, seed=1)
+    half = 1.96 * math.sqrt(0.25 / 400)  # 0.049
+    assert mean == 0.5
+    assert lo == pytest.approx(0.5 - half, abs=0.005) and hi == pytest.approx(0.5 + half, abs=0.005)
+    w_lo, w_hi = wilson_interval(200, 400)
+    assert lo == pytest.approx(w_lo, abs=0.006) and hi == pytest.approx(w_hi, abs=0.006)
+
+
+def test_stratification_keeps_each_cells_size():
+    """Two cells, one always succeeding, one never: the stratified interval is exactly 0.5,
+    where resampling the pooled episodes would wander (the cells' sizes would vary)."""
+    values = [1] * 10 + [0] * 10
+    strata = ["up"] * 10 + ["down"] * 10
+    assert stratified_bootstrap_ci(values, strata) == (0.5, 0.5, 0.5)
+    _, lo, hi = stratified_bootstrap_ci(values)
+    assert lo < 0.35 and hi > 0.65
+    assert stratified_bootstrap_ci([1, 1, 1]) == (1.0, 1.0, 1.0)
+
+
+def test_paired_bootstrap_sees_a_difference_on_the_same_episodes():
+    rng = np.random.default_rng(0)
+    base = rng.integers(0, 2, 300)
+    better = base.copy()
+    better[np.flatnonzero(base == 0)[:30]] = 1  # wins 30 episodes, loses none
+    d, lo, hi = paired_bootstrap_ci(better, base)
+    assert d == pytest.approx(0.1) and lo > 0.0 and hi < 0.2
+    assert paired_bootstrap_ci(base, base) == (0.0, 0.0, 0.0)
+
+
+def test_holm_on_a_textbook_case():
+    assert holm([0.01, 0.04, 0.03, 0.005]) == pytest.approx([0.03, 0.06, 0.06, 0.02])
+    assert holm([0.5]) == [0.5] and holm([0.9, 0.8]) == [1.0, 1.0]  # capped at 1
+    assert holm([0.02, 0.03]) == pytest.approx([0.04, 0.04])  # monotone in the sorted order
