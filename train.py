@@ -15,6 +15,13 @@ Everything a run writes goes to ``--out``:
 Ctrl-C or SIGTERM saves the model and statistics before exiting; ``--resume`` continues the run
 in ``--out`` from its latest save (model or checkpoint, whichever is further), with the step
 count intact, up to ``--timesteps`` in total.
+
+Progress: a bar on a terminal; otherwise (a log file, CI, nohup) a line every ``--log-every-s``
+seconds and after each evaluation, with steps, steps/s (counted from the end of the first
+rollout) and the latest evaluation. PPO trains in whole rollouts of n_steps x n_envs: a
+``--timesteps`` between two is rounded up, and the run says so. The first run compiles the
+controller (numba, about 10 s, once). A bad config, hyperparameter, eval set or action offset is
+a one-line error with exit code 2, before anything is written.
 """
 
 from __future__ import annotations
