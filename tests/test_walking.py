@@ -74,6 +74,31 @@ def test_single_slopes_walk_8_steps_with_good_estimates(angle, tol):
     assert max(errors) < tol
 
 
+# downslopes whose ridge fell under a landing foot's sole centre: all fell before the straddling
+# foot was re-placed (issue 13; benchmarks/slope_range.py --sweep measures every start)
+@pytest.mark.parametrize("segments", [
+    ((0.17, -6.0),),  # the earliest start allowed: fell at step 1
+    ((0.27, -7.0),),  # fell at step 2
+    ((0.27, -15.0),),  # fell at step 2
+    ((0.36, -10.0),),  # fell at step 3
+])
+def test_a_ridge_under_the_landing_foot_is_walked(segments):
+    sim, log = walk(segments, 10)
+    assert not log.fallen, log.fall_reason
+    assert log.steps == 10
+    errors = _on_slope_errors(log)
+    assert errors and max(errors) < 1.0
+    # the straddling foot was lifted and set down again, not stood on
+    assert any(r.replaced for r in sim.walker.records)
+
+
+@pytest.mark.xfail(strict=True, reason="issue 13: a ridge after an uphill still falls (+6 then "
+                                       "-9 deg); strict, so the test says when it is fixed")
+def test_up_then_down_ridge_is_walked():
+    _, log = walk(((0.3, 6.0), (0.7, -9.0)), 10)
+    assert not log.fallen and log.steps == 10
+
+
 def test_touch_debounce_changes_a_state_only_after_enough_ticks_in_a_row():
     """A sensor flips once its reading has disagreed ``need`` ticks in a row (1: the raw one)."""
     block, touch = np.zeros((len(gait.Touch), 4)), np.zeros(4)

@@ -55,6 +55,9 @@ PAUSE_ABOVE_RAD = math.radians(1.0)  # hover the swing foot while a larger corre
 MAX_PAUSE_S = 2.0  # in total per step
 ROCK_DEBOUNCE_S = 0.03  # a support sensor off this long during the arc means rocking
 ARC_BLOCKED_LAND_S = 0.3  # a blocked arc whose other end never touches lands after this [s]
+# a foot straddling a ridge is lifted and set down again half a step (D/2) further on, once
+REPLACE_LIFT_M = 0.02  # how high it is lifted [m]
+REPLACE_S = 0.6  # how long the move takes, before the usual descent [s]
 
 # phases (walker.Phase)
 SETTLE, SWING, ARC, DOUBLE = 0, 1, 2, 3
@@ -74,7 +77,8 @@ State = fields("State", (
     "heel_strike", "t_land", "first", "arc_blocked",  # Eq. 19 at touchdown, its time, first contact
     # the last landing (read by Walker into a StepRecord)
     "rec_step", "rec_t_land", "rec_first", "rec_heel_strike", "rec_est", "rec_support",
-    "rec_blocked",
+    "rec_blocked", "rec_replaced",
+    "replaced", "replace_t0", "replace_x0", "replace_y0",  # a re-placement: done, start, from
 ))
 # the touch sensors (physical order): debounced state (1.0 on), and ticks in a row each raw
 # reading has disagreed with it
@@ -282,6 +286,7 @@ def _land(s):
     s[State.rec_est] = est
     s[State.rec_support] = swing
     s[State.rec_blocked] = s[State.arc_blocked]
+    s[State.rec_replaced] = s[State.replaced]
     s[State.step_index] += 1
     s[State.support] = swing
     s[State.alpha] = est
@@ -305,6 +310,7 @@ def start_step(t, s, kin, targets):
     s[State.pending] = 0.0
     s[State.target_alpha] = s[State.alpha]
     s[State.t_prev] = t
+    s[State.replaced] = 0.0
 
 
 @njit(cache=True, inline="always")
@@ -327,7 +333,7 @@ def _single_support(t, qd, perm, w, kin, mv, sw_toe, sw_heel, sp_toe, sp_heel):
         # a touch in the first part of the swing is a scuff (the foot is still behind the
         # support foot and cannot be landing): keep swinging
         landed_ok = (t - s[State.airborne_since] > MIN_AIRBORNE_S
-                     and tau > LIFTOFF_FRACTION * cfg[Cfg.T_s])
+                     and (tau > LIFTOFF_FRACTION * cfg[Cfg.T_s] or s[State.replaced] > 0))
         if landed_ok and (sw_toe or sw_heel):
             if sw_toe and sw_heel:
                 s[State.first] = 0.0  # flat
@@ -340,6 +346,9 @@ def _single_support(t, qd, perm, w, kin, mv, sw_toe, sw_heel, sp_toe, sp_heel):
             s[State.sp_arc_heel] = 1.0 if sp_heel else 0.0
             s[State.sp_lift_t] = t
             s[State.phase] = ARC
+        elif s[State.replaced] > 0:  # the foot is being set down further on
+            targets[Target.th6_d] = _replace_reference(t - s[State.replace_t0], s, cfg, ref)
+            return
         else:
             # Eq. 2-3 rotated by the support plane (Eq. 20), blended from the measured start
             targets[Target.th6_d] = swing_reference(
@@ -350,6 +359,17 @@ def _single_support(t, qd, perm, w, kin, mv, sw_toe, sw_heel, sp_toe, sp_heel):
     # ARC (Eq. 13-18)
     other_end = sw_heel if arc[Arc.sense] > 0 else sw_toe
     if other_end or t - arc[Arc.t_stop] > ARC_BLOCKED_LAND_S:
+        if not other_end and arc[Arc.sense] < 0 and s[State.replaced] == 0:
+            # on the heel, the arc blocked, the toe finding no ground: the foot straddles a
+            # convex ridge. Before any weight is on it, lift it and set it down further on
+            s[State.replaced] = 1.0
+            s[State.arc_blocked] = 0.0  # the landing that counts is the next one
+            s[State.replace_t0] = t
+            s[State.replace_x0] = pts[7, 0]
+            s[State.replace_y0] = pts[7, 1]
+            s[State.airborne_since] = math.inf
+            s[State.phase] = SWING
+            return
         _touchdown(t, s, th)
         return
     x, y, th_ref, xd, yd, thd, xdd, ydd, thdd = arc_reference(arc, t)
@@ -404,6 +424,36 @@ def _inclinometer(w, kin, mv, qd, perm, dt):
     step = REANCHOR_RATE_RAD_S * dt
     s[State.alpha] += min(max(d, -step), step)
     s[State.pending] = abs(s[State.target_alpha] - s[State.alpha])
+
+
+@njit(cache=True)
+def _replace_reference(tau, s, cfg, ref):
+    """The swing tip's reference while a straddling foot is re-placed, ``tau`` into the move:
+    from where it stood, half a step (D/2) along the support plane with a lift of
+    ``REPLACE_LIFT_M`` (a smoothstep in x, a parabola in y, over ``REPLACE_S``), then the usual
+    descent until a touch sensor fires. Writes ``ref`` and returns θ6^d (the sole along the
+    support plane)."""
+    alpha = s[State.alpha]
+    moving = tau < REPLACE_S
+    u = min(tau / REPLACE_S, 1.0)
+    dx = 0.5 * cfg[Cfg.D_m]
+    px = dx * (3 * u * u - 2 * u ** 3)
+    vx = dx * 6 * u * (1 - u) / REPLACE_S if moving else 0.0
+    ax = dx * (6 - 12 * u) / REPLACE_S ** 2 if moving else 0.0
+    py = REPLACE_LIFT_M * 4 * u * (1 - u)
+    vy = REPLACE_LIFT_M * 4 * (1 - 2 * u) / REPLACE_S if moving else 0.0
+    ay = -8 * REPLACE_LIFT_M / REPLACE_S ** 2 if moving else 0.0
+    if not moving:
+        py -= cfg[Cfg.descend_m_s] * (tau - REPLACE_S)
+        vy -= cfg[Cfg.descend_m_s]
+    c, sn = math.cos(alpha), math.sin(alpha)  # along the support plane (Eq. 20's rotation)
+    ref[0, 0] = s[State.replace_x0] + c * px - sn * py
+    ref[0, 1] = s[State.replace_y0] + sn * px + c * py
+    ref[1, 0] = c * vx - sn * vy
+    ref[1, 1] = sn * vx + c * vy
+    ref[2, 0] = c * ax - sn * ay
+    ref[2, 1] = sn * ax + c * ay
+    return alpha - 0.5 * math.pi
 
 
 @njit(cache=True, inline="always")

@@ -54,6 +54,50 @@ and the estimate read -8.8°. What this controller does, with the robot's own se
 Measured (benchmarks/slope_range.py): -3, -5, -7.18 and -10° walk 10 steps with every on-slope
 estimate within 0.10°. Item 2 also bounds the flat-ground drift: every landing within 0.1°.
 
+The ridge anywhere: re-placing a straddling foot
+------------------------------------------------
+Items 1-3 worked only for ridges in some places. Moving the start of a downslope in 1 cm steps
+(``slope_range.py --sweep``) showed the failures in bands 0.1 m apart, one step. Each band is a
+ridge 2-4 cm ahead of a landing foot's sole point, just behind the sole's centre. What the
+robot senses there:
+
+- the swing foot's heel touches (on the flat before the ridge);
+- the heel-first arc is blocked at once, because the flat part of the sole is down;
+- the toe sensor never comes on: the toe hangs over the drop;
+- the estimate stays at the flat's 0°.
+
+The foot then rests on its heel and the ridge's edge. In its single support the COG target
+moves forward (to the midpoint of the soles, about 9 cm ahead of the sole point), crosses the
+ridge, and the foot rolls over it. That roll is the fall: the support foot's heel sensor goes
+off, its pitch runs -1, -3, -5, -8° in 0.4 s, and the torso follows. Ridges further ahead are
+crossed only near the next landing, and ridges behind the sole point tip the foot onto the
+slope before weight is on it. Both walk.
+
+A foot cannot avoid straddling: steps advance D/2 = 0.1 m and a foot is 0.24 m long, so two
+or three landings cover every point of the ground. The controller therefore recognises the
+straddle (heel on, toe finding no ground, the arc blocked, ``ARC_BLOCKED_LAND_S`` after the
+arc stopped) and, before it puts weight on that foot, lifts it 2 cm and sets it down half a step
+further on (``_replace_reference``: D/2 along the support plane over ``REPLACE_S``, then the
+usual descent), once per step. A ridge 0-10 cm ahead of the sole point is then under the heel
+half, or behind the foot. The foot lands heel-first on the slope, its arc brings the toe down,
+and Eq. 19 reads the slope. If the ridge was further ahead, the re-placed foot still straddles,
+with the ridge where the COG does not reach it in time. The robot needs nothing but its touch
+sensors and the arc it already runs.
+
+Measured (``python benchmarks/slope_range.py --sweep``, 1578 grounds, the README's heat map):
+- every downslope from -3 to -12° walks from every start: 440/440, was 369/440;
+- -13 to -15°: 126/132, was 65/132;
+- valleys 45/45, steepening downslopes 36/36.
+
+Ridges after an uphill do not: 12/45, was 19/45. Every one whose angles differ by 16° or more
+falls. That is open.
+Tried and rejected on the way (README, issue 13's note):
+- holding the COG behind a straddling foot's sole point: the hip runs back as the swing leg
+  swings forward, and the robot rocks onto its heel;
+- pulling the COG back once the roll begins: too late;
+- hurrying the swing once the roll begins: it helps at gentle slopes, but at -15° the roll
+  starts with the swing.
+
 Noisy touch sensors: the debounce
 ---------------------------------
 Every decision above hangs on the four touch sensors, and the paper's touch switches are binary.
@@ -114,6 +158,7 @@ class StepRecord:
     estimate_deg: float  # the estimate taken as the new support plane
     support: int  # the leg that lands and becomes the support (0 left, 1 right)
     arc_blocked: bool = False
+    replaced: bool = False  # it first straddled a ridge, and was lifted and set down further on
 
 
 def _state(index: int, doc: str, kind=float):
@@ -197,7 +242,7 @@ class Walker:
                 first_contact=gait.FIRST_CONTACT[int(s[State.rec_first])],
                 heel_strike_deg=math.degrees(s[State.rec_heel_strike]),
                 estimate_deg=math.degrees(s[State.rec_est]), support=int(s[State.rec_support]),
-                arc_blocked=bool(s[State.rec_blocked])))
+                arc_blocked=bool(s[State.rec_blocked]), replaced=bool(s[State.rec_replaced])))
         return tau
 
     # --- what the controller believes (read from its state) ---------------------------------
