@@ -89,8 +89,8 @@ Measured (``python benchmarks/slope_range.py --sweep``, 1578 grounds, the README
 - -13 to -15°: 126/132, was 65/132;
 - valleys 45/45, steepening downslopes 36/36.
 
-Ridges after an uphill do not: 12/45, was 19/45. Every one whose angles differ by 16° or more
-falls. That is open.
+Ridges after an uphill do not: 12/45, was 19/45. When the two angles differ by 16° or more,
+33 of 36 fall. That is open.
 Tried and rejected on the way (README, issue 13's note):
 - holding the COG behind a straddling foot's sole point: the hip runs back as the swing leg
   swings forward, and the robot rocks onto its heel;
