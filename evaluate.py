@@ -7,13 +7,24 @@
 Policies (``--policy``, repeatable):
   baseline              the hand-tuned gains (zero residual)
   constant:PATH         a fixed residual action from a JSON file (agents/constant.py)
+  schedule:PATH         gains interpolated over what the controller knows (its T, its slope
+                        estimate, its DOB) from a JSON table (agents/schedule.py), e.g.
+                        models/schedules/rule_T2.json
   PATH                  an SB3 PPO run folder (best_model.zip or model.zip, with its
                         VecNormalize statistics beside it) or a model .zip
 Loading an SB3 model unpickles it and runs its code: load only files you trust.
 
 Ground (``--slope-set`` and ``--terrain``, repeatable; default: paper): named sets
-(flat, paper, uphill, downhill, mixed, steep, test, val, train, hard) or a custom ground
-"x_start:angle_deg,..." e.g. "0.3:9.5,1.1:-4". Every policy runs the same seeded episodes.
+(flat, paper, uphill, downhill, mixed, steep, test, train, hard), the stratified suites or a
+custom ground "x_start:angle_deg,..." e.g. "0.3:9.5,1.1:-4". Every policy runs the same seeded
+episodes. The stratified suites (biped_slope_env/benchmark/stratified.py) cross distinct draws
+of T, payload and friction with seven terrain families, 42 cells, plus courses whose ground and
+payload change mid-course; their episodes are fixed by their own seeds (--episodes, --seed and
+--exact do not apply):
+  val       138 episodes (3 per cell, 12 change courses): model selection, and nothing else
+  heldout   240 episodes (5 per cell, 30 change courses): reported once per shipped policy
+Their results add the success rate's stratified bootstrap interval, a per-cell table and
+paired differences with bootstrap intervals (docs/statistics.md).
 Each episode draws its own nuisances (the slopes' start and angle jittered by up to 2 cm and
 0.5 deg, friction 0.8-1.2; biped_slope_env.benchmark.PERTURBATION), so that
 repeated episodes are independent and the confidence intervals hold; --exact walks the grounds
@@ -30,7 +41,9 @@ Written to --out (each file atomically):
                   record; paired comparisons with every other policy on the same episodes
   results.csv     the same rows without the records (success_ci95_low/high; <metric>_ci95 is
                   the half-width of the 95% t interval)
-  results.md      the rows and the paired comparisons (exact McNemar) as Markdown tables
+  results.md      the rows, the paired comparisons against the first policy (won/lost, the
+                  success difference with its paired bootstrap interval, exact McNemar p and
+                  Holm-adjusted p) and, on stratified suites, the per-cell successes
   episodes.json   every episode: policy, set, terrain, conditions, seed and scores
   manifest.json   the command line, seed, package versions, git commit and date
   comparison.png, timeseries_<policy>.png, stick_<policy>.png   plots (not with --no-plots)

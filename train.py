@@ -5,12 +5,16 @@
 Everything a run writes goes to ``--out``:
 
     model.zip, vecnormalize.pkl         the latest model and its observation/reward statistics
-    best_model.zip, best_vecnormalize.pkl   the best on the held-out slope set (EvalCallback)
+    best_model.zip, best_vecnormalize.pkl   the best on val: success rate first, return second
     checkpoints/                        periodic checkpoints (model + VecNormalize)
     tb/                                 TensorBoard logs (tensorboard --logdir runs/)
-    evaluations.npz                     EvalCallback's results
+    evaluations.npz                     every evaluation's returns, lengths and successes
     config.yml                          the full config: arguments, hyperparameters, versions
     summary.json                        timesteps, wall time and fps at the end
+
+Model selection walks the fixed stratified ``val`` suite (biped_slope_env/benchmark/stratified.py):
+the same episodes at every evaluation and for every --seed, replayed by
+``benchmark.suite_env.SuiteEnv``; ``heldout`` is never walked here.
 
 Ctrl-C or SIGTERM saves the model and statistics before exiting; ``--resume`` continues the run
 in ``--out`` from its latest save (model or checkpoint, whichever is further), with the step
@@ -35,6 +39,7 @@ import signal
 import sys
 import time
 
+import numpy as np
 import yaml
 
 from agents.ppo import (
@@ -49,7 +54,10 @@ from agents.ppo import (
     progress_log_callback,
     restore_evaluations,
     rollout_steps,
+    success_first_eval_callback,
 )
+from biped_slope_env.benchmark.suite_env import suite_course_steps
+from biped_slope_env.benchmark.suites import STRATIFIED, suite
 from biped_slope_env.fileio import atomic_write_text
 
 
@@ -70,11 +78,16 @@ def parse_args(argv=None) -> argparse.Namespace:
     ap.add_argument("--resume", action="store_true",
                     help="continue the run in --out from its latest save")
     ap.add_argument("--eval-set", default="val",
-                    help="held-out slope set for EvalCallback (default: %(default)s)")
+                    help="what model selection walks (default: %(default)s, the fixed "
+                         "stratified val suite: the same episodes at every evaluation, for "
+                         "every seed; the best model is the one with the highest success "
+                         "rate, then return); another named slope set draws fresh episodes "
+                         "from the eval env's generator")
     ap.add_argument("--eval-freq", type=int, default=10_000,
                     help="evaluate every this many total env steps (default: %(default)s)")
-    ap.add_argument("--eval-episodes", type=int, default=8,
-                    help="episodes per evaluation (default: %(default)s)")
+    ap.add_argument("--eval-episodes", type=int, default=None,
+                    help="episodes per evaluation (default: all of val, or 8 for other sets; "
+                         "fewer on val walks a fixed subset spread over its cells)")
     ap.add_argument("--checkpoint-freq", type=int, default=20_000,
                     help="checkpoint every this many total env steps (default: %(default)s)")
     ap.add_argument("--action-offset", default=None, metavar="CONSTANT_JSON",
@@ -118,12 +131,26 @@ def _prepare(args) -> dict:
         from agents.constant import ConstantPolicy
 
         offset = ConstantPolicy.load(args.action_offset).action.tolist()
-    eval_kwargs = {**cfg["env_kwargs"], "slope_set": args.eval_set}
+    eval_suite = None
+    if args.eval_set in STRATIFIED:
+        eval_suite = eval_subset(suite(args.eval_set, 1), args.eval_episodes)
+        eval_kwargs = {**cfg["env_kwargs"], "course_steps": suite_course_steps(eval_suite)}
+    else:
+        eval_kwargs = {**cfg["env_kwargs"], "slope_set": args.eval_set}
     for kwargs in (cfg["env_kwargs"], eval_kwargs):  # the env's own checks, with its words
         gym.make("BipedSlope-v0", **kwargs).close()
     n_envs = args.n_envs or cfg["n_envs"]
     return {"cfg": cfg, "out": out, "save": save, "offset": offset, "n_envs": n_envs,
-            "total": args.timesteps or cfg["n_timesteps"], "eval_kwargs": eval_kwargs}
+            "total": args.timesteps or cfg["n_timesteps"], "eval_kwargs": eval_kwargs,
+            "eval_suite": eval_suite,
+            "eval_episodes": len(eval_suite) if eval_suite else args.eval_episodes or 8}
+
+
+def eval_subset(specs: list, n: int | None) -> list:
+    """``n`` episodes of a suite spread evenly over it (its cells are in order), or all."""
+    if n is None or n >= len(specs):
+        return list(specs)
+    return [specs[i] for i in np.linspace(0, len(specs) - 1, n).round().astype(int)]
 
 
 def main(argv=None) -> int:
@@ -146,7 +173,7 @@ def main(argv=None) -> int:
 
 def _train(args, argv, run: dict) -> int:
     from stable_baselines3 import PPO
-    from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalCallback
+    from stable_baselines3.common.callbacks import CallbackList
     from stable_baselines3.common.vec_env import VecNormalize
 
     from biped_slope_env.benchmark.report import package_versions
@@ -163,7 +190,7 @@ def _train(args, argv, run: dict) -> int:
     venv = make_vec_env(cfg["env_kwargs"], n_envs, args.seed, normalize=None,
                         action_offset=offset)
     eval_env = make_vec_env(eval_kwargs, 1, args.seed + 10_000, normalize=None,
-                            action_offset=offset)
+                            action_offset=offset, suite=run["eval_suite"])
     if args.resume:
         model_path, vn_path = run["save"]
         if cfg["normalize"] is not None:
@@ -196,16 +223,13 @@ def _train(args, argv, run: dict) -> int:
         atomic_save_model(model, out / "model.zip")
         save_vecnormalize(out / "vecnormalize.pkl")
 
-    class SaveBest(BaseCallback):  # on a new best: the model and its statistics, atomically
-        def _on_step(self) -> bool:
-            atomic_save_model(self.model, out / "best_model.zip")
-            save_vecnormalize(out / "best_vecnormalize.pkl")
-            return True
+    def save_best() -> None:  # on a new best: the model and its statistics, atomically
+        atomic_save_model(model, out / "best_model.zip")
+        save_vecnormalize(out / "best_vecnormalize.pkl")
 
     per_env = lambda steps: max(1, steps // n_envs)  # noqa: E731  (callbacks count per env)
-    eval_cb = EvalCallback(eval_env, n_eval_episodes=args.eval_episodes,
-                           eval_freq=per_env(args.eval_freq), best_model_save_path=None,
-                           log_path=str(out), deterministic=True, callback_on_new_best=SaveBest())
+    eval_cb = success_first_eval_callback(eval_env, run["eval_episodes"],
+                                          per_env(args.eval_freq), str(out), save_best)
     if args.resume:
         restore_evaluations(eval_cb, out / "evaluations.npz")
     bar = not args.no_progress and sys.stdout.isatty()

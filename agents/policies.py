@@ -2,6 +2,7 @@
 
     baseline              the hand-tuned gains (zero residual)
     constant:PATH         a fixed residual action from a JSON file (agents/constant.py)
+    schedule:PATH         gains interpolated over what the controller knows (agents/schedule.py)
     PATH                  an SB3 PPO run folder or model .zip (agents/sb3.py)
 
 ``run_job`` is what ``evaluate.py`` hands to its worker processes: it lives in an importable
@@ -16,6 +17,7 @@ import functools
 from agents.baseline import BaselinePolicy
 from agents.constant import ConstantPolicy
 from agents.sb3 import PolicyError, SB3Policy
+from agents.schedule import SchedulePolicy
 from biped_slope_env.benchmark import EpisodeSpec, run_policy_episode
 
 __all__ = ["load_policy", "policy_name", "run_job", "PolicyError"]
@@ -29,6 +31,11 @@ def load_policy(spec: str):
     if spec.startswith("constant:"):
         try:
             return ConstantPolicy.load(spec.split(":", 1)[1])
+        except (FileNotFoundError, ValueError) as e:
+            raise PolicyError(str(e)) from None
+    if spec.startswith("schedule:"):
+        try:
+            return SchedulePolicy.load(spec.split(":", 1)[1])
         except (FileNotFoundError, ValueError) as e:
             raise PolicyError(str(e)) from None
     return SB3Policy(spec)

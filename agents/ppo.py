@@ -101,15 +101,20 @@ def rollout_steps(cfg: dict, n_envs: int) -> int:
 
 
 def make_vec_env(env_kwargs: dict, n_envs: int, seed: int, normalize: dict | None = None,
-                 training: bool = True, action_offset=None):
+                 training: bool = True, action_offset=None, suite=None):
     """Vectorized, monitored (and normalized) BipedSlope-v0 envs, each seeded ``seed + i``;
-    with ``action_offset``, the policy acts as a residual around that fixed action."""
+    with ``action_offset``, the policy acts as a residual around that fixed action; with
+    ``suite`` (a list of ``EpisodeSpec``), every env replays those episodes in order
+    (``benchmark.suite_env.SuiteEnv``), whatever the seed."""
     from stable_baselines3.common.env_util import make_vec_env as sb3_make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
     cls = SubprocVecEnv if n_envs > 1 else DummyVecEnv
-    wrap = {} if action_offset is None else {
-        "wrapper_class": offset_wrapper_class(), "wrapper_kwargs": {"offset": list(action_offset)}}
+    wrap = {}
+    if action_offset is not None or suite is not None:
+        wrap = {"wrapper_class": _wrap_env,
+                "wrapper_kwargs": {"offset": None if action_offset is None else
+                                   list(action_offset), "suite": suite}}
     # never fork a parent that runs torch's threads (biped_slope_env.workers)
     vec_kwargs = {"start_method": START_METHOD} if n_envs > 1 else None
     venv = sb3_make_vec_env(QUALIFIED_ID, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs,
@@ -154,6 +159,17 @@ def atomic_checkpoint_callback(*args, **kwargs):
             return True
 
     return AtomicCheckpointCallback(*args, **kwargs)
+
+
+def _wrap_env(env, offset=None, suite=None):
+    """The suite replay (innermost, it owns the resets) and the action offset."""
+    if suite is not None:
+        from biped_slope_env.benchmark.suite_env import SuiteEnv
+
+        env = SuiteEnv(env, suite)
+    if offset is not None:
+        env = offset_wrapper_class()(env, offset)
+    return env
 
 
 def offset_wrapper_class():
@@ -203,8 +219,47 @@ def restore_evaluations(eval_cb, path: pathlib.Path) -> None:
         eval_cb.evaluations_timesteps = [int(t) for t in d["timesteps"]]
         eval_cb.evaluations_results = [list(r) for r in d["results"]]
         eval_cb.evaluations_length = [list(n) for n in d["ep_lengths"]]
+        if "successes" in d:
+            eval_cb.evaluations_successes = [list(r) for r in d["successes"]]
     if eval_cb.evaluations_results:
         eval_cb.best_mean_reward = float(max(np.mean(r) for r in eval_cb.evaluations_results))
+        if hasattr(eval_cb, "best_key"):
+            eval_cb.best_key = max(eval_cb.selection_keys())
+
+
+def success_first_eval_callback(eval_env, n_eval_episodes: int, eval_freq: int, log_path: str,
+                                on_new_best):
+    """SB3's ``EvalCallback``, choosing the best model by success rate first, mean return
+    second (issue 14), and rewinding a replayed suite before each evaluation, so that every
+    evaluation walks the same episodes. ``on_new_best()`` saves the model."""
+    from stable_baselines3.common.callbacks import EvalCallback
+
+    class SuccessFirstEval(EvalCallback):
+        def __init__(self) -> None:
+            super().__init__(eval_env, n_eval_episodes=n_eval_episodes, eval_freq=eval_freq,
+                             log_path=log_path, best_model_save_path=None, deterministic=True)
+            self.best_key = (-np.inf, -np.inf)
+
+        def selection_keys(self) -> list[tuple[float, float]]:
+            succ = self.evaluations_successes or [[0.0]] * len(self.evaluations_results)
+            return [(float(np.mean(s)), float(np.mean(r)))
+                    for s, r in zip(succ, self.evaluations_results, strict=True)]
+
+        def _on_step(self) -> bool:
+            due = self.eval_freq > 0 and self.n_calls % self.eval_freq == 0
+            if due and self.eval_env.has_attr("rewind"):
+                self.eval_env.env_method("rewind")
+            n = len(self.evaluations_results)
+            cont = super()._on_step()
+            if len(self.evaluations_results) > n:
+                key = self.selection_keys()[-1]
+                self.logger.record("eval/selection_success", key[0])
+                if key > self.best_key:
+                    self.best_key = key
+                    on_new_best()
+            return cont
+
+    return SuccessFirstEval()
 
 
 def progress_log_callback(every_s: float, eval_cb, total: int):

@@ -87,6 +87,8 @@ DEFAULT_REWARD_WEIGHTS = {
 CONDITIONS = {
     "step_period_s": (0.8, 5.0, 3.0),
     "payload_kg": (0.0, 10.0, 0.0),
+    "payload_add_kg": (0.0, 10.0, 0.0),  # added to the plant's payload mid-course ...
+    "payload_add_step": (0.0, 100.0, 0.0),  # ... once this many steps have landed (0: never)
     "friction": (0.2, 2.0, 1.0),
     "model_mass_scale": (0.5, 1.5, 1.0),
     "encoder_noise_rad": (0.0, 0.01, 0.0),
@@ -213,6 +215,8 @@ class BipedSlopeEnv(gym.Env):
     | time_limit_s | None | truncation time (None: derived from the step period) |
     | step_period_s | 3.0 | T; a number or a (low, high) range sampled per episode |
     | payload_kg | 0.0 | torso payload (plant only); number or range |
+    | payload_add_kg | 0.0 | payload added mid-course, in the plant (a load picked up) |
+    | payload_add_step | 0 | ... once this many steps have landed (0: never); rounded |
     | friction | 1.0 | ground friction; number or range |
     | model_mass_scale | 1.0 | controller's link masses / plant's; number or range |
     | encoder_noise_rad | 0.0 | encoder noise std; number or range |
@@ -235,7 +239,8 @@ class BipedSlopeEnv(gym.Env):
                  gain_ratio: float = 4.0, course_steps: int = 10,
                  time_limit_s: float | None = None, step_period_s=3.0, payload_kg=0.0,
                  friction=1.0, model_mass_scale=1.0, encoder_noise_rad=0.0, touch_noise_n=0.0,
-                 dob_inertia_scale=1.0, reward_weights: dict | None = None,
+                 dob_inertia_scale=1.0, payload_add_kg=0.0, payload_add_step=0,
+                 reward_weights: dict | None = None,
                  controller_obs: bool = False, render_mode: str | None = None,
                  width: int = 640, height: int = 360,
                  params: Params = DEFAULT_PARAMS, **unknown) -> None:
@@ -281,6 +286,8 @@ class BipedSlopeEnv(gym.Env):
             "encoder_noise_rad": _condition("encoder_noise_rad", encoder_noise_rad),
             "touch_noise_n": _condition("touch_noise_n", touch_noise_n),
             "dob_inertia_scale": _condition("dob_inertia_scale", dob_inertia_scale),
+            "payload_add_kg": _condition("payload_add_kg", payload_add_kg),
+            "payload_add_step": _condition("payload_add_step", payload_add_step),
         }
         self.reward_weights = dict(DEFAULT_REWARD_WEIGHTS)
         for k, v in (reward_weights or {}).items():
@@ -331,6 +338,9 @@ class BipedSlopeEnv(gym.Env):
             raise ValueError("options must be a dict, e.g. {'terrain': [(0.22, 7.18)]}")
         terrain = self._pick_terrain(options)
         cond = {name: self._draw(name) for name in self.conditions}
+        for name, value in ((options or {}).get("conditions") or {}).items():
+            cond[name] = check_condition(name, value)  # this episode's, fixed by the caller
+        cond["payload_add_step"] = float(round(cond["payload_add_step"]))
         params = replace(self.params, gait=replace(self.params.gait, T_s=cond["step_period_s"]))
         sim = self.sim
         sim.params = params
@@ -346,7 +356,7 @@ class BipedSlopeEnv(gym.Env):
         self._action[:] = 0.0
         self._episode = dict(terrain=terrain, conditions=cond, time_limit_s=limit,
                              hip_x0=sim.plant.hip_x_m(), energy_j=0.0, clipped=0,
-                             steps=0)
+                             steps=0, payload_added=False)
         self._apply_gains(self._action)
         return self._observation(), self._info({t: 0.0 for t in REWARD_TERMS})
 
@@ -384,6 +394,7 @@ class BipedSlopeEnv(gym.Env):
         hip_x = plant.hip_x_m()
         work0 = sim.walker.dob.work
         fallen = sim.run(self.n_ticks)
+        self._payload_change()
         energy = sim.walker.dob.work - work0
         ep["energy_j"] += energy
         unstable = fallen and sim.fall_reason == "simulation unstable"
@@ -408,9 +419,19 @@ class BipedSlopeEnv(gym.Env):
         obs = self._observation()
         info = self._info(terms)
         info["sim_unstable"] = unstable
+        info["is_success"] = not fallen and steps >= self.course_steps  # SB3's success rate
         if self.render_mode == "human":
             self.render()
         return obs, reward, fallen, truncated, info
+
+    def _payload_change(self) -> None:
+        """A load picked up mid-course: the plant's payload grows (the controller is not told)."""
+        ep, cond = self._episode, self._episode["conditions"]
+        at = cond["payload_add_step"]
+        if (not ep["payload_added"] and cond["payload_add_kg"] > 0 and at >= 1
+                and len(self.sim.walker.records) >= at):
+            self.sim.plant.set_payload(cond["payload_kg"] + cond["payload_add_kg"])
+            ep["payload_added"] = True
 
     # --- observation and info ------------------------------------------------------------------
     def _cog_err(self) -> tuple[float, float]:

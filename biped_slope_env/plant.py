@@ -221,17 +221,22 @@ class Plant:
         self._robot_geom_mask = np.zeros(m.ngeom, dtype=bool)  # robot geoms other than soles
         self._robot_geom_mask[sorted(self.robot_geoms - self.foot_geoms)] = True
         self._payload_id = m.body("payload").id
+        self._scratch = mujoco.MjData(m)
         self._friction_geoms = [*self._ground_ids, *(m.geom(f"{s}_sole").id for s in "LR")]
         self.terrain = Terrain([])
         self.set_terrain(terrain if terrain is not None else Terrain([]))
 
     # --- task conditions (changed between episodes, no recompilation) -------------------------
     def set_payload(self, kg: float) -> None:
-        """A point mass [kg] on the torso, half-way up (plant only: the controller is not told)."""
+        """A point mass [kg] on the torso, half-way up (plant only: the controller is not told).
+
+        Between episodes or mid-course alike: the state of the running episode is kept."""
         if not (math.isfinite(kg) and 0.0 <= kg <= 50.0):
             raise ValueError(f"payload_kg = {kg}: must be a number in [0, 50] kg")
         self.model.body_mass[self._payload_id] = kg
-        mujoco.mj_setConst(self.model, self.data)
+        # mj_setConst works in the data it is given (it poses the robot at qpos0): a scratch
+        # MjData keeps a running episode's state, so a load can be picked up mid-course
+        mujoco.mj_setConst(self.model, self._scratch)
 
     def set_friction(self, mu: float) -> None:
         """Sliding friction of feet and ground (MuJoCo uses the larger of the pair's)."""

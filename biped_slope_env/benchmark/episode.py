@@ -66,7 +66,8 @@ def run_policy_episode(policy, spec: EpisodeSpec, normalize_obs=None, record: bo
     all_err = [abs(t.error_deg) for t in truths]
     course = base.course_steps
     out = {
-        "label": spec.label, "seed": spec.seed, "terrain": list(spec.terrain.segments),
+        "label": spec.label, "cell": spec.cell, "seed": spec.seed,
+        "terrain": list(spec.terrain.segments),
         "conditions": dict(spec.conditions),
         "success": bool(info["steps_completed"] >= course and not info["fallen"]),
         "fallen": bool(info["fallen"]), "fall_reason": info["fall_reason"],

@@ -30,9 +30,9 @@ import sys
 import numpy as np
 
 from ..fileio import atomic_write_text
-from .stats import METRICS, paired_success
+from .stats import METRICS, holm, paired_bootstrap_ci, paired_success, stratified_bootstrap_ci
 
-__all__ = ["RESULT_FILES", "add_paired", "paired_table", "markdown_table", "csv_text",
+__all__ = ["RESULT_FILES", "add_paired", "paired_table", "cell_table", "markdown_table", "csv_text",
            "console_table", "package_versions", "git_commit", "manifest", "write_results"]
 
 RESULT_FILES = ("results.json", "results.csv", "results.md", "episodes.json", "manifest.json")
@@ -57,14 +57,43 @@ _CONSOLE_COLUMNS = (
 
 
 def add_paired(rows: list[dict]) -> None:
-    """``paired``: each row's successes against every other policy's on the same episodes."""
+    """``paired``: each row's successes against every other policy's on the same episodes:
+    won/lost episodes and the exact McNemar p, and the success difference with a paired
+    bootstrap 95% interval (resampled within cells where the set has them, ``diff_ci95``).
+
+    Rows of a stratified suite (records with a ``cell``) also get ``success_strat_ci95``, the
+    stratified bootstrap interval of the success rate, and ``cells``: {cell: [successes, n]}.
+    """
     by_set: dict[str, list[dict]] = {}
     for r in rows:
         by_set.setdefault(r["slope_set"], []).append(r)
+        strata = _strata(r["records"])
+        ok = [float(e["success"]) for e in r["records"]]
+        if strata is not None:
+            r["success_strat_ci95"] = list(stratified_bootstrap_ci(ok, strata)[1:])
+            cells: dict[str, list[int]] = {}
+            for e in r["records"]:
+                c = cells.setdefault(e["cell"], [0, 0])
+                c[0] += bool(e["success"])
+                c[1] += 1
+            r["cells"] = cells
     for group in by_set.values():
         for r in group:
-            r["paired"] = {o["policy"]: paired_success(r["records"], o["records"])
-                           for o in group if o is not r}
+            r["paired"] = {}
+            for o in group:
+                if o is r:
+                    continue
+                c = paired_success(r["records"], o["records"])
+                c["diff"], lo, hi = paired_bootstrap_ci(
+                    [e["success"] for e in r["records"]], [e["success"] for e in o["records"]],
+                    _strata(r["records"]))
+                c["diff_ci95"] = [lo, hi]
+                r["paired"][o["policy"]] = c
+
+
+def _strata(records: list[dict]):
+    cells = [e.get("cell", "") for e in records]
+    return cells if all(cells) else None
 
 
 def paired_table(rows: list[dict]) -> str:
@@ -72,15 +101,37 @@ def paired_table(rows: list[dict]) -> str:
     if len({r["policy"] for r in rows}) < 2:
         return ""
     first = rows[0]["policy"]
-    lines = [f"Paired against {first} (same episodes): episodes won / lost, exact McNemar p",
-             "", "| slope set | policy | won | lost | p |", "|---|---|---:|---:|---:|"]
-    for r in sorted(rows, key=lambda r: r["slope_set"]):
-        if r["policy"] == first:
-            continue
+    others = [r for r in sorted(rows, key=lambda r: r["slope_set"]) if r["policy"] != first]
+    adjusted = holm([r["paired"][first]["p_value"] for r in others])
+    lines = [f"Paired against {first} (same episodes): episodes won / lost, the success "
+             "difference with its paired bootstrap 95% interval (within cells on stratified "
+             f"suites), the exact McNemar p and that p Holm-adjusted over the {len(others)} "
+             "comparisons of this table",
+             "", "| slope set | policy | won | lost | success diff [95% CI] | p | p (Holm) |",
+             "|---|---|---:|---:|---:|---:|---:|"]
+    for r, p_adj in zip(others, adjusted, strict=True):
         c = r["paired"][first]
+        lo, hi = c["diff_ci95"]
         lines.append(f"| {r['slope_set']} | {r['policy']} | {c['wins']} | {c['losses']} | "
-                     f"{c['p_value']:.3f} |")
+                     f"{c['diff']:+.3f} [{lo:+.3f}, {hi:+.3f}] | {c['p_value']:.3f} | "
+                     f"{p_adj:.3f} |")
     return "\n".join(lines) + "\n"
+
+
+def cell_table(rows: list[dict]) -> str:
+    """Per-cell successes (k/n) of every policy on each stratified suite."""
+    out = []
+    for set_name in dict.fromkeys(r["slope_set"] for r in rows if "cells" in r):
+        group = [r for r in rows if r["slope_set"] == set_name and "cells" in r]
+        names = list(dict.fromkeys(c for r in group for c in r["cells"]))
+        out += [f"Per cell on {set_name} (successes / episodes):", "",
+                "| cell | " + " | ".join(r["policy"] for r in group) + " |",
+                "|---|" + "---:|" * len(group)]
+        for c in names:
+            out.append(f"| {c} | " + " | ".join(
+                "{}/{}".format(*r["cells"].get(c, [0, 0])) for r in group) + " |")
+        out.append("")
+    return "\n".join(out)
 
 
 def markdown_table(rows: list[dict]) -> str:
@@ -94,7 +145,7 @@ def markdown_table(rows: list[dict]) -> str:
              "COG RMS [cm] | torso RMS [deg] | energy [J] |",
              "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
     for r in sorted(rows, key=lambda r: r["slope_set"]):
-        lo, hi = r["success_ci95"]
+        lo, hi = r.get("success_strat_ci95", r["success_ci95"])  # stratified: by cell
         lines.append(f"| {r['slope_set']} | {r['policy']} | {r['episodes']} | "
                      f"{r['success_rate']:.2f} [{lo:.2f}, {hi:.2f}] | {pm(r, 'distance_m')} | "
                      f"{pm(r, 'slope_error_deg')} | {pm(r, 'cog_rms_m', 100)} | "
@@ -177,7 +228,7 @@ def write_results(out: str | pathlib.Path, rows: list[dict], per_episode: list[d
     paths = [out / name for name in RESULT_FILES]
     files = [*RESULT_FILES, *(pathlib.Path(f).name for f in other_files)]
     texts = (json.dumps(rows, indent=2, default=float), csv_text(rows),
-             markdown_table(rows) + "\n" + paired_table(rows),
+             markdown_table(rows) + "\n" + paired_table(rows) + "\n" + cell_table(rows),
              json.dumps(per_episode, indent=2, default=float),
              json.dumps(manifest(argv, seed, files), indent=2))
     for path, text in zip(paths, texts, strict=True):

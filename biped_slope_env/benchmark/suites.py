@@ -45,6 +45,7 @@ class EpisodeSpec:
     conditions: dict = field(default_factory=dict)  # env kwargs with fixed values
     seed: int = 0
     label: str = ""
+    cell: str = ""  # the stratum of a stratified suite (``stratified.cells``); "" otherwise
 
 
 # physical nuisances drawn per episode of a named suite (``suite(..., perturb=True)``)
@@ -63,16 +64,24 @@ _HARD = (
     ("5 kg, +7.18 deg", [(0.22, 7.18)], {"payload_kg": 5.0}),
 )
 
-SUITE_NAMES = (*SLOPE_SETS, "test", "val", "train", "hard")
+SUITE_NAMES = (*SLOPE_SETS, "test", "val", "heldout", "train", "hard")
+STRATIFIED = ("val", "heldout")  # built by ``stratified.stratified_suite`` (their own seeds)
 
 
 def suite(name: str, episodes: int, seed: int = 0, train_conditions: dict | None = None,
           perturb: bool = True) -> list[EpisodeSpec]:
     """``episodes`` seeded specs of a named suite (its terrains taken in turn).
 
+    ``val`` and ``heldout`` are the stratified suites (``stratified.py``): fixed episodes of
+    their own seeds, whatever ``episodes``, ``seed`` and ``perturb`` say.
+
     With ``perturb`` each episode of a named suite (not ``train``, which is random anyway) gets
     its own draw of ``PERTURBATION``; without it, the terrains and conditions are exact.
     """
+    if name in STRATIFIED:
+        from .stratified import stratified_suite
+
+        return stratified_suite(name)
     specs = _suite(name, episodes, seed, train_conditions)
     if not perturb or name == "train":
         return specs
@@ -90,7 +99,7 @@ def perturbed(spec: EpisodeSpec, rng: np.random.Generator) -> EpisodeSpec:
         segments.append((round(x, 4), round(a, 3)))
         x_prev = x + 0.01
     cond = {"friction": round(float(rng.uniform(*p["friction"])), 3), **spec.conditions}
-    return EpisodeSpec(Terrain(segments), cond, spec.seed, spec.label)
+    return EpisodeSpec(Terrain(segments), cond, spec.seed, spec.label, spec.cell)
 
 
 def _suite(name: str, episodes: int, seed: int,

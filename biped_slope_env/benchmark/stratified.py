@@ -1,0 +1,144 @@
+"""Stratified suites: distinct conditions crossed with the ground, in three roles.
+
+Why (issue 14): the named sets run at the paper's T = 3 s without a payload, so fast gaits and
+payloads never met steep or mixed ground, their repeated episodes were copies of a few
+conditions, and a one-line rule on T scored 90 of 96 on them. Here every episode is its own
+draw of the conditions, and the draws are crossed with the ground:
+
+- **cells**: terrain family (``FAMILIES``) × gait-period band (``T_BANDS_S``) × payload band
+  (``PAYLOAD_BANDS_KG``), 7 × 3 × 2 = 42 cells. Each cell gets ``per_cell`` episodes; each
+  episode draws its terrain from the family's ranges (``_family_terrain``), its T and payload
+  uniformly within the cell's bands and its friction from ``FRICTION``. No two episodes share
+  a draw.
+- **change courses** (cell ``change``): the case for online tuning. The ground changes four
+  times (up, flat, down, then a ridge: up and down again), and a payload is picked up in the
+  plant at a random step (env conditions ``payload_add_kg`` / ``payload_add_step``). T is drawn
+  over the whole 1-3 s. No gains fixed for the episode can be right before and after.
+
+Every course is ``COURSE_STEPS`` steps long (about 1.4 m), enough to walk a two-segment ridge.
+
+Roles (``ROLE_SEEDS``): each role is generated from its own seed, so the suites never depend
+on anything a run does.
+
+- ``train``: what searches (the schedule's CMA-ES) draw from, a new draw per generation
+  (``generation``); learners sample the env's own distribution.
+- ``val``: fixed. Model selection (``train.py``'s evaluation, choosing a schedule) uses it and
+  nothing else: success rate first, return second.
+- ``heldout``: drawn like ``val`` from seeds no development run touches; the README reports it
+  once per shipped policy.
+
+A model seed never enters: ``val`` is the same episodes for every training seed.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..terrain import MIN_START_M, Terrain
+from .suites import EpisodeSpec
+
+__all__ = ["FAMILIES", "T_BANDS_S", "PAYLOAD_BANDS_KG", "FRICTION", "ROLE_SEEDS", "COURSE_STEPS",
+           "CHANGE", "cells", "stratified_suite", "cell_of"]
+
+FAMILIES = ("flat", "up", "down", "ridge", "valley", "multi", "steep")
+T_BANDS_S = {"T1.0-1.6": (1.0, 1.6), "T1.6-2.3": (1.6, 2.3), "T2.3-3.0": (2.3, 3.0)}
+PAYLOAD_BANDS_KG = {"0-1kg": (0.0, 1.0), "2.5-5kg": (2.5, 5.0)}
+FRICTION = (0.8, 1.2)
+COURSE_STEPS = 14
+CHANGE = "change"  # the cell of the within-episode-change courses
+ROLE_SEEDS = {"train": 51_000, "val": 52_000, "heldout": 53_000}
+# episodes per cell and change courses per role (heldout: 42 x 5 + 30 = 240 distinct episodes)
+DEFAULT_SIZES = {"train": (1, 6), "val": (3, 12), "heldout": (5, 30)}
+
+
+def cells() -> list[str]:
+    """Every cell's name, ``family|T band|payload band``, then ``change``."""
+    return [f"{f}|{t}|{p}" for f in FAMILIES for t in T_BANDS_S for p in PAYLOAD_BANDS_KG] + \
+        [CHANGE]
+
+
+def cell_of(record: dict) -> str:
+    """The cell of an episode record (its ``cell``; ``""`` for the named sets)."""
+    return record.get("cell", "")
+
+
+def _u(rng: np.random.Generator, lo: float, hi: float, nd: int = 3) -> float:
+    return round(float(rng.uniform(lo, hi)), nd)
+
+
+def _family_terrain(family: str, rng: np.random.Generator) -> Terrain:
+    """One ground of a family (angles in degrees, starts in metres, all within the course)."""
+    x0 = _u(rng, MIN_START_M, 0.5, 4)
+    if family == "flat":
+        return Terrain([])
+    if family == "up":
+        return Terrain([(x0, _u(rng, 3.0, 15.0))])
+    if family == "down":
+        return Terrain([(x0, _u(rng, -12.0, -3.0))])
+    if family == "steep":  # beyond the training range's comfort: steep up, or steep down
+        a = _u(rng, 15.0, 25.0) if rng.random() < 0.5 else _u(rng, -15.0, -12.0)
+        return Terrain([(x0, a)])
+    if family in ("ridge", "valley"):
+        a1, a2 = _u(rng, 3.0, 10.0), _u(rng, -10.0, -3.0)
+        if family == "valley":  # down, then up
+            a1, a2 = -a1, -a2
+        return Terrain([(x0, a1), (round(x0 + _u(rng, 0.3, 0.6), 4), a2)])
+    if family == "multi":  # three segments of either sign, 0.3-0.45 m apart
+        segs, x = [], min(x0, 0.35)
+        for _ in range(3):
+            a = _u(rng, 3.0, 10.0) * (1 if rng.random() < 0.5 else -1)
+            segs.append((round(x, 4), a))
+            x += _u(rng, 0.3, 0.45)
+        return Terrain(segs)
+    raise ValueError(f"unknown terrain family {family!r}: one of {', '.join(FAMILIES)}")
+
+
+def _change_terrain(rng: np.random.Generator) -> Terrain:
+    """Up, flat, down, then a ridge (up, down): five changes of the ground in 1.4 m."""
+    x = _u(rng, MIN_START_M, 0.25, 4)
+    segs = []
+    for a in (_u(rng, 3.0, 8.0), 0.0, _u(rng, -8.0, -3.0), _u(rng, 3.0, 8.0),
+              _u(rng, -8.0, -3.0)):
+        segs.append((round(x, 4), a))
+        x += _u(rng, 0.2, 0.3)
+    return Terrain(segs)
+
+
+def stratified_suite(role: str, per_cell: int | None = None, change: int | None = None,
+                     generation: int = 0) -> list[EpisodeSpec]:
+    """The episodes of a role: ``per_cell`` per cell and ``change`` change courses.
+
+    Defaults: ``DEFAULT_SIZES``. ``generation`` gives ``train`` a fresh draw (searches use one
+    per generation); ``val`` and ``heldout`` accept only 0.
+    """
+    if role not in ROLE_SEEDS:
+        raise ValueError(f"unknown role {role!r}: one of {', '.join(ROLE_SEEDS)}")
+    if generation and role != "train":
+        raise ValueError(f"role {role!r} is fixed: only 'train' draws anew per generation")
+    n_cell, n_change = DEFAULT_SIZES[role]
+    n_cell = n_cell if per_cell is None else per_cell
+    n_change = n_change if change is None else change
+    if n_cell < 0 or n_change < 0 or n_cell + n_change == 0:
+        raise ValueError(f"per_cell = {per_cell}, change = {change}: need some episodes")
+    rng = np.random.default_rng([ROLE_SEEDS[role], generation])
+    specs = []
+    for family in FAMILIES:
+        for t_name, t_band in T_BANDS_S.items():
+            for p_name, p_band in PAYLOAD_BANDS_KG.items():
+                for _ in range(n_cell):
+                    cond = {"step_period_s": _u(rng, *t_band), "payload_kg": _u(rng, *p_band),
+                            "friction": _u(rng, *FRICTION), "course_steps": COURSE_STEPS}
+                    specs.append(_spec(_family_terrain(family, rng), cond, rng,
+                                       f"{family}|{t_name}|{p_name}"))
+    for _ in range(n_change):
+        cond = {"step_period_s": _u(rng, 1.0, 3.0), "payload_kg": _u(rng, 0.0, 1.0),
+                "friction": _u(rng, *FRICTION), "course_steps": COURSE_STEPS,
+                "payload_add_kg": _u(rng, 2.5, 5.0),
+                "payload_add_step": float(rng.integers(3, 9))}
+        specs.append(_spec(_change_terrain(rng), cond, rng, CHANGE))
+    return specs
+
+
+def _spec(terrain: Terrain, cond: dict, rng: np.random.Generator, cell: str) -> EpisodeSpec:
+    label = ",".join(f"{x:g}:{a:g}" for x, a in terrain.segments) or "flat"
+    return EpisodeSpec(terrain, cond, int(rng.integers(0, 2**31 - 1)), label, cell)

@@ -1,0 +1,52 @@
+"""A fixed suite replayed as an environment: the same episodes at every evaluation.
+
+``SuiteEnv`` wraps ``BipedSlope-v0`` so that its resets walk a list of ``EpisodeSpec`` in
+order (each with its terrain, conditions and seed), cycling; ``rewind()`` starts the list
+again. ``train.py`` evaluates on it, so that every evaluation of every run sees exactly the
+``val`` episodes (issue 14: an eval env seeded once drew 6-8 fresh episodes each time, and
+model selection was a lottery).
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+
+from .suites import EpisodeSpec
+
+__all__ = ["SuiteEnv", "suite_course_steps"]
+
+
+def suite_course_steps(specs: list[EpisodeSpec], default: int = 10) -> int:
+    """The one course length of a suite (``ValueError`` if its episodes differ)."""
+    steps = {int(s.conditions.get("course_steps", default)) for s in specs}
+    if len(steps) != 1:
+        raise ValueError(f"a replayed suite needs one course length, got {sorted(steps)}")
+    return steps.pop()
+
+
+class SuiteEnv(gym.Wrapper):
+    """Resets walk ``specs`` in order; the env must be made with the suite's course length."""
+
+    def __init__(self, env: gym.Env, specs: list[EpisodeSpec]) -> None:
+        super().__init__(env)
+        if not specs:
+            raise ValueError("SuiteEnv needs at least one episode")
+        steps = suite_course_steps(specs)
+        if env.unwrapped.course_steps != steps:
+            raise ValueError(f"the suite's courses are {steps} steps, the env's "
+                             f"{env.unwrapped.course_steps}")
+        self.specs = list(specs)
+        self.index = 0
+
+    def rewind(self) -> None:
+        """The next reset is the suite's first episode."""
+        self.index = 0
+
+    def reset(self, *, seed=None, options=None):
+        spec = self.specs[self.index % len(self.specs)]
+        self.index += 1
+        cond = {k: v for k, v in spec.conditions.items() if k != "course_steps"}
+        obs, info = self.env.reset(seed=spec.seed, options={"terrain": spec.terrain,
+                                                             "conditions": cond})
+        info["episode_label"], info["episode_cell"] = spec.label, spec.cell
+        return obs, info

@@ -1,0 +1,132 @@
+"""The stratified suites (issue 14): their roles, their cells, and what reaches the plant."""
+
+import json
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import biped_slope_env  # noqa: F401  (registers BipedSlope-v0)
+import train
+from agents.policies import run_job
+from agents.schedule import SchedulePolicy, write_schedule
+from biped_slope_env.benchmark import EpisodeSpec
+from biped_slope_env.benchmark.stratified import (
+    CHANGE,
+    FAMILIES,
+    PAYLOAD_BANDS_KG,
+    T_BANDS_S,
+    cells,
+    stratified_suite,
+)
+from biped_slope_env.benchmark.suite_env import SuiteEnv
+from biped_slope_env.benchmark.suites import suite
+from biped_slope_env.terrain import Terrain
+
+
+def _key(s: EpisodeSpec):
+    return (s.terrain.segments, tuple(sorted(s.conditions.items())), s.seed)
+
+
+def test_val_is_the_same_episodes_for_every_training_seed():
+    runs = [train._prepare(train.parse_args(["--seed", str(seed), "--out", f"/nonexistent/{seed}"]))
+            for seed in (0, 7)]
+    first, second = ([_key(s) for s in run["eval_suite"]] for run in runs)
+    assert first == second == [_key(s) for s in stratified_suite("val")]
+    assert [_key(s) for s in suite("val", 5, seed=3)] == first  # --episodes/--seed do not apply
+
+
+def test_heldout_and_val_share_no_episode():
+    val, heldout = stratified_suite("val"), stratified_suite("heldout")
+    assert len(heldout) >= 200
+    assert not {_key(s) for s in val} & {_key(s) for s in heldout}
+    assert not {s.seed for s in val} & {s.seed for s in heldout}
+    assert not {s.terrain.segments for s in val if s.terrain.segments} & \
+        {s.terrain.segments for s in heldout if s.terrain.segments}
+
+
+@pytest.mark.parametrize("role, per_cell, change", [("val", 3, 12), ("heldout", 5, 30)])
+def test_every_cell_is_covered_by_distinct_draws_within_its_bands(role, per_cell, change):
+    specs = stratified_suite(role)
+    assert len({_key(s) for s in specs}) == len(specs)  # no episode repeats another
+    counts = {c: sum(s.cell == c for s in specs) for c in cells()}
+    assert counts.pop(CHANGE) == change
+    assert set(counts.values()) == {per_cell} and len(counts) == len(FAMILIES) * 3 * 2
+    for s in specs:
+        if s.cell == CHANGE:
+            assert len(s.terrain.segments) == 5 and s.conditions["payload_add_kg"] >= 2.5
+            continue
+        family, t_band, p_band = s.cell.split("|")
+        lo, hi = T_BANDS_S[t_band]
+        assert lo <= s.conditions["step_period_s"] <= hi
+        lo, hi = PAYLOAD_BANDS_KG[p_band]
+        assert lo <= s.conditions["payload_kg"] <= hi
+        angles = [a for _, a in s.terrain.segments]
+        if family == "ridge":
+            assert angles[0] > 0 > angles[1]
+        if family == "valley":
+            assert angles[0] < 0 < angles[1]
+        if family == "flat":
+            assert angles == []
+
+
+def test_a_payload_picked_up_mid_course_reaches_the_plant_and_the_walk_goes_on():
+    env = gym.make("BipedSlope-v0", payload_kg=0.0, payload_add_kg=1.0, payload_add_step=2,
+                   course_steps=4)
+    env.reset(seed=0)
+    base = env.unwrapped
+    plant = base.sim.plant
+    payload = plant.model.body("payload").id
+    seen = []  # (steps landed, payload mass, hip x) after each decision
+    while True:
+        _, _, term, trunc, info = env.step(np.zeros(6))
+        seen.append((info["steps_completed"], plant.model.body_mass[payload], plant.hip_x_m()))
+        if term or trunc:
+            break
+    assert all(m == 0.0 for n, m, _ in seen if n < 2) and all(m == 1.0 for n, m, _ in seen
+                                                              if n > 2)
+    i = next(i for i, (_, m, _) in enumerate(seen) if m == 1.0)
+    assert abs(seen[i][2] - seen[i - 1][2]) < 0.02  # the state was kept: no jump
+    assert info["steps_completed"] == 4 and not info["fallen"]
+    assert info["conditions"]["payload_add_kg"] == 1.0
+    env.close()
+
+
+def test_schedule_runs_through_the_same_path_as_every_other_policy(tmp_path):
+    action = [0.3, -0.2, 0.1, 0.2, -0.1, 0.05]
+    (tmp_path / "c.json").write_text(json.dumps({"action": action}))
+    write_schedule(tmp_path / "s.json", ["step_period_s"], [[1.0, 3.0]], [action, action])
+    spec = EpisodeSpec(Terrain([(0.22, 7.18)]), {"course_steps": 2, "step_period_s": 2.0}, 5)
+    by_schedule = run_job((f"schedule:{tmp_path / 's.json'}", spec, False, False))
+    by_constant = run_job((f"constant:{tmp_path / 'c.json'}", spec, False, False))
+    for k in ("success", "steps", "return", "distance_m", "estimates_deg"):
+        assert by_schedule[k] == by_constant[k], k
+    assert by_schedule["gains_mean"] == by_constant["gains_mean"]
+
+
+def test_the_rule_schedule_is_the_one_line_rule():
+    rule = SchedulePolicy.load("models/schedules/rule_T2.json")
+    constant = json.loads(open("models/constant.json").read())["action"]
+    np.testing.assert_allclose(rule.action_at([1.2]), constant, atol=1e-6)
+    np.testing.assert_allclose(rule.action_at([1.99]), constant, atol=1e-6)
+    np.testing.assert_allclose(rule.action_at([2.5]), 0.0)
+    two = SchedulePolicy(["step_period_s", "slope_estimate_deg"], [[1.0, 3.0], [-10.0, 10.0]],
+                         [[0] * 6, [1] * 6, [0.5] * 6, [-1] * 6])
+    np.testing.assert_allclose(two.action_at([2.0, 0.0]), 0.125)  # bilinear at the centre
+    with pytest.raises(ValueError, match="unknown schedule input"):
+        SchedulePolicy(["payload_kg"], [[0, 1]], [[0] * 6] * 2)  # the truth is not an input
+
+
+def test_suite_env_replays_the_episodes_in_order_and_rewinds():
+    specs = stratified_suite("val")[:3]
+    env = SuiteEnv(gym.make("BipedSlope-v0", course_steps=14), specs)
+    got = []
+    for _ in range(4):
+        _, info = env.reset(seed=123)  # the seed asked for is ignored: the suite's own is used
+        got.append((tuple(info["terrain"]), info["conditions"]["step_period_s"]))
+    env.rewind()
+    _, info = env.reset()
+    want = [(s.terrain.segments, s.conditions["step_period_s"]) for s in specs]
+    assert got == [*want, want[0]] and (tuple(info["terrain"]), info["conditions"][
+        "step_period_s"]) == want[0]
+    env.close()
