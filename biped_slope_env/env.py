@@ -63,15 +63,31 @@ CONTROLLER_OBSERVATION_FIELDS = (
 )
 CONTROLLER_OBSERVATION_STRUCTURE = _layout(CONTROLLER_OBSERVATION_FIELDS, OBS_SIZE)
 CONTROLLER_OBS_SIZE = OBS_SIZE + sum(n for _, n in CONTROLLER_OBSERVATION_FIELDS)
+# with step_obs=True (needs controller_obs): what the controller learned over its last step
+STEP_OBSERVATION_FIELDS = (
+    ("last_contact", 3),  # one-hot: how the last landing first touched (flat, toe, heel)
+    ("last_arc_blocked", 1),  # 1.0 if its arc was blocked (a straddled ridge)
+    ("last_replaced", 1),  # 1.0 if the foot was lifted and re-placed
+    ("estimate_change_rad", 1),  # the slope estimate's change at the last landing
+    ("step_torso_rms_rad", 1),  # RMS of the torso angle error over the last step
+    ("step_cog_rms_m", 1),  # RMS of the COG error (x and y) over the last step
+    ("step_dob_mean", 6),  # the DOB's estimates / torque limits, averaged over the last step
+    ("course_progress", 1),  # steps landed / course steps
+)
+STEP_OBSERVATION_STRUCTURE = _layout(STEP_OBSERVATION_FIELDS, CONTROLLER_OBS_SIZE)
+STEP_OBS_SIZE = CONTROLLER_OBS_SIZE + sum(n for _, n in STEP_OBSERVATION_FIELDS)
 _OBS_SLICES = {name: slice(i, i + n) for name, (i, n) in
-               (OBSERVATION_STRUCTURE | CONTROLLER_OBSERVATION_STRUCTURE).items()}
+               (OBSERVATION_STRUCTURE | CONTROLLER_OBSERVATION_STRUCTURE
+                | STEP_OBSERVATION_STRUCTURE).items()}
+DECISIONS = ("period", "step")  # a decision every decision_period_s, or one per gait step
 
 
 def observation_field(obs: np.ndarray, name: str) -> np.ndarray:
     """One named field of an observation (``OBSERVATION_STRUCTURE`` and the controller's)."""
     return obs[..., _OBS_SLICES[name]]
 
-REWARD_TERMS = ("progress", "alive", "torso", "cog", "energy", "action_rate", "fall")
+REWARD_TERMS = ("progress", "alive", "torso", "cog", "energy", "action_rate", "fall", "success",
+                "stall")
 DEFAULT_REWARD_WEIGHTS = {
     "progress": 100.0,  # per metre the hip advances along x
     "alive": 0.05,  # per decision period not fallen
@@ -81,6 +97,8 @@ DEFAULT_REWARD_WEIGHTS = {
     "energy": 0.01,  # per joule of positive and negative mechanical work Σ|τ q̇| dt
     "action_rate": 0.05,  # × |a - a_prev|²
     "fall": 20.0,  # once, on a fall
+    "success": 0.0,  # once, when the course is completed
+    "stall": 0.0,  # once, when the time limit ends the episode (a stall is a failure too)
 }
 
 # task conditions: name -> (allowed low, allowed high, the paper's default)
@@ -190,6 +208,13 @@ class BipedSlopeEnv(gym.Env):
     | energy | -w × Σ_j |τ_j q̇_j| dt over the period [J] |
     | action_rate | -w × |a - a_prev|² |
     | fall | -w once, when the episode ends in a fall |
+    | success | +w once, when the course is completed (default 0) |
+    | stall | -w once, when the time limit ends the episode (default 0) |
+
+    With ``decision="step"`` a decision is one gait step: the action's gains hold until the
+    next landing (or the end), and the torso and COG terms are the means over the step's
+    decision periods. ``terminate_on_success=True`` ends a completed course as *terminated*
+    (nothing to bootstrap beyond it); only the time limit is then a truncation.
 
     ``reset(options={"terrain": [(x_start_m, angle_deg), ...]})`` fixes one episode's ground.
 
@@ -224,6 +249,9 @@ class BipedSlopeEnv(gym.Env):
     | dob_inertia_scale | 1.0 | DOB nominal inertia mismatch; number or range |
     | reward_weights | None | overrides of ``DEFAULT_REWARD_WEIGHTS`` |
     | controller_obs | False | append T and the DOB's estimates to the observation |
+    | step_obs | False | also append what the last step taught (``STEP_OBSERVATION_FIELDS``) |
+    | decision | "period" | "period": decide every decision_period_s; "step": at each landing |
+    | terminate_on_success | False | a completed course is terminated, not truncated |
     | render_mode | None | "rgb_array" or "human" |
     | width, height | 640, 360 | rendered frame size |
 
@@ -241,7 +269,9 @@ class BipedSlopeEnv(gym.Env):
                  friction=1.0, model_mass_scale=1.0, encoder_noise_rad=0.0, touch_noise_n=0.0,
                  dob_inertia_scale=1.0, payload_add_kg=0.0, payload_add_step=0,
                  reward_weights: dict | None = None,
-                 controller_obs: bool = False, render_mode: str | None = None,
+                 controller_obs: bool = False, step_obs: bool = False,
+                 decision: str = "period", terminate_on_success: bool = False,
+                 render_mode: str | None = None,
                  width: int = 640, height: int = 360,
                  params: Params = DEFAULT_PARAMS, **unknown) -> None:
         super().__init__()
@@ -308,7 +338,16 @@ class BipedSlopeEnv(gym.Env):
         if not isinstance(controller_obs, bool):
             raise ValueError(f"controller_obs = {controller_obs!r}: must be True or False")
         self.controller_obs = controller_obs
-        n_obs = CONTROLLER_OBS_SIZE if controller_obs else OBS_SIZE
+        if not isinstance(step_obs, bool) or (step_obs and not controller_obs):
+            raise ValueError(f"step_obs = {step_obs!r}: True (with controller_obs=True) or False")
+        self.step_obs = step_obs
+        if decision not in DECISIONS:
+            raise ValueError(f"decision = {decision!r}: one of {', '.join(DECISIONS)}")
+        self.decision = decision
+        if not isinstance(terminate_on_success, bool):
+            raise ValueError(f"terminate_on_success = {terminate_on_success!r}: True or False")
+        self.terminate_on_success = terminate_on_success
+        n_obs = STEP_OBS_SIZE if step_obs else CONTROLLER_OBS_SIZE if controller_obs else OBS_SIZE
         self.action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
         self.observation_space = spaces.Box(-np.inf, np.inf, (n_obs,), np.float32)
         self._hand = np.array([getattr(params.gains, n) for n in GAIN_NAMES])
@@ -357,6 +396,9 @@ class BipedSlopeEnv(gym.Env):
         self._episode = dict(terrain=terrain, conditions=cond, time_limit_s=limit,
                              hip_x0=sim.plant.hip_x_m(), energy_j=0.0, clipped=0,
                              steps=0, payload_added=False)
+        self._step_acc = np.zeros(9)  # over the current step: n, Σ torso², Σ |COG|², Σ dob (6)
+        self._last_step = np.zeros(9)  # the same, over the last completed step
+        self._alpha_prev = self._alpha_change = 0.0
         self._apply_gains(self._action)
         return self._observation(), self._info({t: 0.0 for t in REWARD_TERMS})
 
@@ -393,36 +435,74 @@ class BipedSlopeEnv(gym.Env):
         plant = sim.plant
         hip_x = plant.hip_x_m()
         work0 = sim.walker.dob.work
-        fallen = sim.run(self.n_ticks)
-        self._payload_change()
+        landed0 = len(sim.walker.records)
+        chunks, torso_sq, cog_sum = 0, 0.0, 0.0
+        while True:  # one decision period, or (decision="step") until the next landing
+            fallen = sim.run(self.n_ticks)
+            self._payload_change()
+            chunks += 1
+            if fallen:
+                break
+            p_ = plant.torso_pitch_rad()
+            torso_sq += p_ * p_
+            cog_sum += math.hypot(*self._cog_err())
+            self._accumulate_step()
+            if (self.decision == "period" or len(sim.walker.records) > landed0
+                    or plant.data.time >= ep["time_limit_s"]):
+                break
         energy = sim.walker.dob.work - work0
         ep["energy_j"] += energy
         unstable = fallen and sim.fall_reason == "simulation unstable"
         if unstable:  # keep everything finite: the state is garbage, do not read it further
             plant.reset()
         w = self.reward_weights
-        ex, ey = self._cog_err()
-        pitch = plant.torso_pitch_rad()
+        if chunks == 1 or fallen:  # the state at the decision's end (decision="period")
+            ex, ey = self._cog_err()
+            pitch = plant.torso_pitch_rad()
+            torso_sq, cog_m = pitch * pitch, math.hypot(ex, ey)
+        else:  # the means over the step's decision periods
+            torso_sq, cog_m = torso_sq / chunks, cog_sum / chunks
+        steps = len(sim.walker.records)
+        done = not fallen and steps >= self.course_steps
+        stalled = not fallen and not done and plant.data.time >= ep["time_limit_s"]
         terms = {
             "progress": w["progress"] * (plant.hip_x_m() - hip_x) * (not unstable),
             "alive": w["alive"] * (not fallen),
-            "torso": -w["torso"] * pitch * pitch,
-            "cog": -w["cog"] * math.hypot(ex, ey) / 0.01,
+            "torso": -w["torso"] * torso_sq,
+            "cog": -w["cog"] * cog_m / 0.01,
             "energy": -w["energy"] * energy,
             "action_rate": -w["action_rate"] * float(np.sum((a - a_prev) ** 2)),
             "fall": -w["fall"] * fallen,
+            "success": w["success"] * done,
+            "stall": -w["stall"] * stalled,
         }
         reward = float(sum(terms.values()))
-        steps = len(sim.walker.records)
-        truncated = not fallen and (steps >= self.course_steps
-                                    or plant.data.time >= ep["time_limit_s"])
+        terminated = fallen or (done and self.terminate_on_success)
+        truncated = not terminated and (done or stalled)
         obs = self._observation()
         info = self._info(terms)
         info["sim_unstable"] = unstable
         info["is_success"] = not fallen and steps >= self.course_steps  # SB3's success rate
         if self.render_mode == "human":
             self.render()
-        return obs, reward, fallen, truncated, info
+        return obs, reward, terminated, truncated, info
+
+    def _accumulate_step(self) -> None:
+        """Sums over the current step for ``step_obs``; at a landing they become the last
+        step's, and the estimate's change is kept."""
+        w = self.sim.walker
+        acc = self._step_acc
+        e = w.tracking_errors()
+        acc[0] += 1.0
+        acc[1] += e[4] * e[4]
+        acc[2] += e[2] * e[2] + e[3] * e[3]
+        acc[3:9] += w.dob.tau_hat / w.dob.limits
+        if len(w.records) > self._episode["steps"]:
+            self._episode["steps"] = len(w.records)
+            self._last_step[:] = acc
+            acc[:] = 0.0
+            self._alpha_change = w.alpha - self._alpha_prev
+            self._alpha_prev = w.alpha
 
     def _payload_change(self) -> None:
         """A load picked up mid-course: the plant's payload grows (the controller is not told)."""
@@ -462,6 +542,20 @@ class BipedSlopeEnv(gym.Env):
         if self.controller_obs:
             o[f["step_period_s"]] = w.params.gait.T_s
             o[f["dob_disturbance"]] = w.dob.tau_hat / w.dob.limits
+        if self.step_obs:
+            last, n = self._last_step, max(self._last_step[0], 1.0)
+            rec = w.records[-1] if w.records else None
+            contact = o[f["last_contact"]]
+            contact[:] = 0.0
+            if rec is not None:
+                contact[("flat", "toe", "heel").index(rec.first_contact)] = 1.0
+            o[f["last_arc_blocked"]] = float(rec.arc_blocked) if rec else 0.0
+            o[f["last_replaced"]] = float(rec.replaced) if rec else 0.0
+            o[f["estimate_change_rad"]] = self._alpha_change
+            o[f["step_torso_rms_rad"]] = math.sqrt(last[1] / n)
+            o[f["step_cog_rms_m"]] = math.sqrt(last[2] / n)
+            o[f["step_dob_mean"]] = last[3:9] / n
+            o[f["course_progress"]] = len(w.records) / self.course_steps
         if not np.all(np.isfinite(o)):
             np.nan_to_num(o, copy=False, nan=0.0, posinf=0.0, neginf=0.0)
         return o.copy()

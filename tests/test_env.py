@@ -245,3 +245,68 @@ def test_every_shipped_config_makes_a_working_env(config):
     assert env.observation_space.contains(obs)
     obs, reward, *_ = env.step(np.zeros(6, np.float32))
     assert np.isfinite(reward) and env.observation_space.contains(obs)
+
+
+def test_step_decisions_one_per_landing_with_the_same_physics():
+    """decision="step": one decision per gait step; with the zero action the walk is the same
+    episode as with decisions every 0.1 s (the landings at the same times)."""
+    kw = dict(slope_set="paper", course_steps=4)
+    per_step = gym.make("BipedSlope-v0", decision="step", **kw)
+    per_period = gym.make("BipedSlope-v0", **kw)
+    per_step.reset(seed=0)
+    per_period.reset(seed=0)
+    n = 0
+    while True:
+        _, _, term, trunc, info = per_step.step(np.zeros(6, np.float32))
+        n += 1
+        assert info["steps_completed"] == n or term or trunc  # each decision lands one step
+        if term or trunc:
+            break
+    while True:
+        *_, term2, trunc2, info2 = per_period.step(np.zeros(6, np.float32))
+        if term2 or trunc2:
+            break
+    assert n == 4 and info["steps_completed"] == info2["steps_completed"] == 4
+    t_step = [r.t_land_s for r in per_step.unwrapped.sim.walker.records]
+    t_period = [r.t_land_s for r in per_period.unwrapped.sim.walker.records]
+    assert t_step == t_period
+    with pytest.raises(ValueError, match="decision"):
+        gym.make("BipedSlope-v0", decision="landing")
+
+
+def test_success_is_rewarded_terminated_and_a_stall_is_penalised():
+    kw = dict(slope_set="paper", course_steps=2, decision="step", terminate_on_success=True,
+              reward_weights={"success": 50.0, "stall": 30.0})
+    env = gym.make("BipedSlope-v0", **kw)
+    env.reset(seed=0)
+    while True:
+        _, r, term, trunc, info = env.step(np.zeros(6, np.float32))
+        if term or trunc:
+            break
+    assert term and not trunc and info["is_success"] and info["reward_success"] == 50.0
+    stall = gym.make("BipedSlope-v0", **{**kw, "time_limit_s": 4.0})  # too short for 2 steps
+    stall.reset(seed=0)
+    while True:
+        _, r, term, trunc, info = stall.step(np.zeros(6, np.float32))
+        if term or trunc:
+            break
+    assert trunc and not term and not info["is_success"] and info["reward_stall"] == -30.0
+    assert r == pytest.approx(sum(info[f"reward_{t}"] for t in REWARD_TERMS), abs=1e-12)
+
+
+def test_step_obs_says_what_the_last_step_taught():
+    env = gym.make("BipedSlope-v0", slope_set="paper", controller_obs=True, step_obs=True,
+                   decision="step", course_steps=3)
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == env.observation_space.shape
+    assert np.all(observation_field(obs, "last_contact") == 0)
+    obs, *_ = env.step(np.zeros(6, np.float32))
+    rec = env.unwrapped.sim.walker.records[-1]
+    contact = observation_field(obs, "last_contact")
+    assert contact[("flat", "toe", "heel").index(rec.first_contact)] == 1.0 and contact.sum() == 1
+    assert 0 < observation_field(obs, "step_cog_rms_m")[0] < 0.05
+    assert observation_field(obs, "course_progress")[0] == pytest.approx(1 / 3)
+    assert observation_field(obs, "estimate_change_rad")[0] == pytest.approx(
+        env.unwrapped.sim.walker.alpha, abs=1e-9)  # from 0 on the flat start
+    with pytest.raises(ValueError, match="step_obs"):
+        gym.make("BipedSlope-v0", step_obs=True)  # needs controller_obs
