@@ -12,6 +12,7 @@ Policies (``--policy``, repeatable):
                         models/schedules/rule_T2.json
   PATH                  an SB3 PPO run folder (best_model.zip or model.zip, with its
                         VecNormalize statistics beside it) or a model .zip
+  sweep:DIR             every trial of a sweep gathered by sweep.py (its sweep.json)
 Loading an SB3 model unpickles it and runs its code: load only files you trust.
 
 Ground (``--slope-set`` and ``--terrain``, repeatable; default: paper): named sets
@@ -58,7 +59,7 @@ import sys
 
 import numpy as np
 
-from agents.policies import PolicyError, policy_name, run_job
+from agents.policies import PolicyError, expand_specs, policy_name, run_job
 from biped_slope_env.benchmark import (
     EpisodeSpec,
     add_paired,
@@ -199,8 +200,8 @@ def main(argv=None) -> int:
 
     # on a terminal rich fits the table to it; in a log file it would squash it to 80 columns
     console = Console() if sys.stdout.isatty() else Console(width=160)
-    specs = args.policy or ["baseline"]
     try:
+        specs = expand_specs(args.policy or ["baseline"])
         names = [policy_name(s) for s in specs]  # fail fast, before any episode runs
         sets = build_sets(args)
         if args.video:

@@ -37,6 +37,7 @@ import pathlib
 import shutil
 import signal
 import sys
+import threading
 import time
 
 import numpy as np
@@ -258,7 +259,8 @@ def _train(args, argv, run: dict) -> int:
     def on_sigterm(signum, frame):
         raise KeyboardInterrupt
 
-    signal.signal(signal.SIGTERM, on_sigterm)
+    if threading.current_thread() is threading.main_thread():  # not in a Ray Tune trial
+        signal.signal(signal.SIGTERM, on_sigterm)
     t0, steps0 = time.time(), model.num_timesteps
     interrupted = False
     try:

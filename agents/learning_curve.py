@@ -3,6 +3,10 @@
     python -m agents.learning_curve runs/ppo_s0 --out docs/learning_curve.png
     python -m agents.learning_curve runs/ppo_wide_s0 runs/ppo_wide_s1 \
         --out docs/learning_curve_wide.png
+    python -m agents.learning_curve --sweep runs/sweep_ppo --out docs/learning_curve_seeds.png
+
+Panels: the training return (TensorBoard) with each evaluation's mean return, the episode
+length, and each evaluation's success rate on ``val`` (runs since issue 14).
 """
 
 from __future__ import annotations
@@ -39,13 +43,20 @@ def read_scalars(run: pathlib.Path, tag: str) -> tuple[np.ndarray, np.ndarray]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("run", nargs="+",
+    ap.add_argument("run", nargs="*",
                     help="train.py --out folder(s); several (e.g. seeds) share the axes")
+    ap.add_argument("--sweep", action="append", default=[],
+                    help="a folder gathered by sweep.py: all its trials (repeatable)")
     ap.add_argument("--out", default=None,
                     help="PNG to write (default: RUN/learning_curve.png of the first run)")
     args = ap.parse_args(argv)
-    runs = [pathlib.Path(r) for r in args.run]
-    fig, axes = plt.subplots(1, 2, figsize=(11, 3.6))
+    from agents.policies import expand_specs
+
+    runs = [pathlib.Path(r) for r in expand_specs([*args.run,
+                                                     *(f"sweep:{d}" for d in args.sweep)])]
+    if not runs:
+        ap.error("give run folders or --sweep")
+    fig, axes = plt.subplots(1, 3, figsize=(15, 3.6))
     for i, run in enumerate(runs):
         name = f"{run.name}: " if len(runs) > 1 else ""
         s, v = read_scalars(run, "rollout/ep_rew_mean")
@@ -57,6 +68,9 @@ def main(argv=None) -> int:
             axes[0].errorbar(data["timesteps"], r.mean(axis=1), yerr=r.std(axis=1), fmt="o--",
                              color=f"C{i}", capsize=3,
                              label=f"{name}held-out val set (deterministic)")
+            if "successes" in data and data["successes"].size:
+                axes[2].plot(data["timesteps"], data["successes"].mean(axis=1), "o-",
+                             color=f"C{i}", label=run.name)
         s, v = read_scalars(run, "rollout/ep_len_mean")
         axes[1].plot(s, v, color=f"C{i}", label=run.name)
     axes[0].set_xlabel("env steps")
@@ -66,6 +80,10 @@ def main(argv=None) -> int:
     axes[1].set_xlabel("env steps")
     axes[1].set_ylabel("episode length [decisions]")
     axes[1].grid(alpha=0.3)
+    axes[2].set_xlabel("env steps")
+    axes[2].set_ylabel("val success rate")
+    axes[2].set_ylim(-0.02, 1.02)
+    axes[2].grid(alpha=0.3)
     if len(runs) > 1:
         axes[1].legend(fontsize=8)
     fig.suptitle(f"PPO learning curves: {', '.join(map(str, runs))}")

@@ -4,6 +4,7 @@
     constant:PATH         a fixed residual action from a JSON file (agents/constant.py)
     schedule:PATH         gains interpolated over what the controller knows (agents/schedule.py)
     PATH                  an SB3 PPO run folder or model .zip (agents/sb3.py)
+    sweep:DIR             every trial of a gathered sweep (sweep.py): each trial's run folder
 
 ``run_job`` is what ``evaluate.py`` hands to its worker processes: it lives in an importable
 module so that a ``spawn``/``forkserver`` worker can find it, and each worker loads each policy
@@ -20,7 +21,25 @@ from agents.sb3 import PolicyError, SB3Policy
 from agents.schedule import SchedulePolicy
 from biped_slope_env.benchmark import EpisodeSpec, run_policy_episode
 
-__all__ = ["load_policy", "policy_name", "run_job", "PolicyError"]
+__all__ = ["load_policy", "policy_name", "run_job", "PolicyError", "expand_specs"]
+
+
+def expand_specs(specs: list[str]) -> list[str]:
+    """``sweep:DIR`` replaced by the run folders of its ``sweep.json`` (in its order)."""
+    import json
+    import pathlib
+
+    out = []
+    for spec in specs:
+        if not spec.startswith("sweep:"):
+            out.append(spec)
+            continue
+        table = pathlib.Path(spec.split(":", 1)[1]) / "sweep.json"
+        try:
+            out += [r["run_dir"] for r in json.loads(table.read_text())]
+        except FileNotFoundError:
+            raise PolicyError(f"{table}: no gathered sweep there (run sweep.py first)") from None
+    return out
 
 
 @functools.lru_cache(maxsize=64)
