@@ -25,7 +25,7 @@ from biped_slope_env.workers import START_METHOD
 ENV_ID = "BipedSlope-v0"
 QUALIFIED_ID = "biped_slope_env:BipedSlope-v0"  # imports the package in worker processes
 DEFAULT_CONFIG = pathlib.Path(__file__).with_name("ppo.yml")
-_ZOO_ONLY = ("n_envs", "n_timesteps", "normalize", "env_kwargs", "policy")
+_ZOO_ONLY = ("n_envs", "n_timesteps", "normalize", "env_kwargs", "policy", "env_wrapper")
 
 
 def _eval_dict(text: str, key: str) -> dict:
@@ -36,6 +36,22 @@ def _eval_dict(text: str, key: str) -> dict:
     if not isinstance(value, dict):
         raise ValueError(f"{key} must be a dict(...) expression, got {text!r}")
     return value
+
+
+def _wrapper(spec, path) -> str | None:
+    """rl-zoo's ``env_wrapper`` (one class path, no arguments), checked to import."""
+    if spec is None:
+        return None
+    import importlib
+
+    if not isinstance(spec, str) or "." not in spec:
+        raise ValueError(f"{path}: env_wrapper must be one 'module.Class' path, got {spec!r}")
+    module, _, name = spec.rpartition(".")
+    try:
+        getattr(importlib.import_module(module), name)
+    except (ImportError, AttributeError):
+        raise ValueError(f"{path}: env_wrapper {spec!r} does not import") from None
+    return spec
 
 
 def load_config(path: str | pathlib.Path = DEFAULT_CONFIG, env_id: str = ENV_ID) -> dict:
@@ -57,6 +73,7 @@ def load_config(path: str | pathlib.Path = DEFAULT_CONFIG, env_id: str = ENV_ID)
         "policy": hp.get("policy", "MlpPolicy"),
         "env_kwargs": dict(hp.get("env_kwargs") or {}),
         "normalize": None,
+        "env_wrapper": _wrapper(hp.get("env_wrapper"), path),
     }
     norm = hp.get("normalize", False)
     if isinstance(norm, str):
@@ -101,20 +118,22 @@ def rollout_steps(cfg: dict, n_envs: int) -> int:
 
 
 def make_vec_env(env_kwargs: dict, n_envs: int, seed: int, normalize: dict | None = None,
-                 training: bool = True, action_offset=None, suite=None):
+                 training: bool = True, action_offset=None, suite=None, env_wrapper=None):
     """Vectorized, monitored (and normalized) BipedSlope-v0 envs, each seeded ``seed + i``;
     with ``action_offset``, the policy acts as a residual around that fixed action; with
     ``suite`` (a list of ``EpisodeSpec``), every env replays those episodes in order
-    (``benchmark.suite_env.SuiteEnv``), whatever the seed."""
+    (``benchmark.suite_env.SuiteEnv``), whatever the seed; ``env_wrapper`` ("module.Class",
+    a config's rl-zoo key) wraps each env first."""
     from stable_baselines3.common.env_util import make_vec_env as sb3_make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
     cls = SubprocVecEnv if n_envs > 1 else DummyVecEnv
     wrap = {}
-    if action_offset is not None or suite is not None:
+    if action_offset is not None or suite is not None or env_wrapper is not None:
         wrap = {"wrapper_class": _wrap_env,
                 "wrapper_kwargs": {"offset": None if action_offset is None else
-                                   list(action_offset), "suite": suite}}
+                                   list(action_offset), "suite": suite,
+                                   "env_wrapper": env_wrapper}}
     # never fork a parent that runs torch's threads (biped_slope_env.workers)
     vec_kwargs = {"start_method": START_METHOD} if n_envs > 1 else None
     venv = sb3_make_vec_env(QUALIFIED_ID, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs,
@@ -161,8 +180,13 @@ def atomic_checkpoint_callback(*args, **kwargs):
     return AtomicCheckpointCallback(*args, **kwargs)
 
 
-def _wrap_env(env, offset=None, suite=None):
-    """The suite replay (innermost, it owns the resets) and the action offset."""
+def _wrap_env(env, offset=None, suite=None, env_wrapper=None):
+    """The config's wrapper, the suite replay (they own the resets), the action offset."""
+    if env_wrapper is not None:
+        import importlib
+
+        module, _, name = env_wrapper.rpartition(".")
+        env = getattr(importlib.import_module(module), name)(env)
     if suite is not None:
         from biped_slope_env.benchmark.suite_env import SuiteEnv
 

@@ -42,7 +42,7 @@ def _sb3_paths(path: pathlib.Path) -> tuple[pathlib.Path, pathlib.Path | None]:
 
 # env settings that belong to the policy (what it observes and how often it acts), taken from
 # the config.yml a train.py run wrote beside the model; the task conditions are the suite's
-POLICY_ENV_KWARGS = ("controller_obs", "decision_period_s", "gain_ratio")
+POLICY_ENV_KWARGS = ("controller_obs", "step_obs", "decision", "decision_period_s", "gain_ratio")
 
 
 def _policy_env_kwargs(folder: pathlib.Path) -> dict:
@@ -67,9 +67,10 @@ class SB3Policy:
 
         model_path, stats_path = _sb3_paths(pathlib.Path(path))
         self.env_kwargs = _policy_env_kwargs(model_path.parent)
-        from biped_slope_env.env import CONTROLLER_OBS_SIZE, OBS_SIZE
+        from biped_slope_env.env import CONTROLLER_OBS_SIZE, OBS_SIZE, STEP_OBS_SIZE
 
-        n_obs = CONTROLLER_OBS_SIZE if self.env_kwargs.get("controller_obs") else OBS_SIZE
+        n_obs = STEP_OBS_SIZE if self.env_kwargs.get("step_obs") else \
+            CONTROLLER_OBS_SIZE if self.env_kwargs.get("controller_obs") else OBS_SIZE
         if not zipfile.is_zipfile(model_path):
             raise PolicyError(f"{model_path}: corrupted or not an SB3 model (not a zip archive)")
         try:

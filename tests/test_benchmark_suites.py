@@ -130,3 +130,21 @@ def test_suite_env_replays_the_episodes_in_order_and_rewinds():
     assert got == [*want, want[0]] and (tuple(info["terrain"]), info["conditions"][
         "step_period_s"]) == want[0]
     env.close()
+
+
+def test_training_draws_every_kind_of_cell_but_never_a_val_or_heldout_episode():
+    from biped_slope_env.benchmark.stratified import COURSE_STEPS
+    from biped_slope_env.benchmark.suite_env import StratifiedTrainEnv
+
+    env = StratifiedTrainEnv(gym.make("BipedSlope-v0", course_steps=COURSE_STEPS))
+    seen, drawn = set(), set()
+    env.reset(seed=0)
+    for _ in range(300):
+        _, info = env.reset()
+        seen.add(info["episode_cell"].split("|")[0])
+        drawn.add((tuple(info["terrain"]), info["conditions"]["step_period_s"]))
+    assert seen == {*FAMILIES, CHANGE}
+    fixed = {(s.terrain.segments, s.conditions["step_period_s"])
+             for s in stratified_suite("val") + stratified_suite("heldout")}
+    assert not drawn & fixed
+    env.close()

@@ -38,7 +38,7 @@ from ..terrain import MIN_START_M, Terrain
 from .suites import EpisodeSpec
 
 __all__ = ["FAMILIES", "T_BANDS_S", "PAYLOAD_BANDS_KG", "FRICTION", "ROLE_SEEDS", "COURSE_STEPS",
-           "CHANGE", "cells", "stratified_suite", "cell_of"]
+           "CHANGE", "cells", "stratified_suite", "cell_of", "draw_episode"]
 
 FAMILIES = ("flat", "up", "down", "ridge", "valley", "multi", "steep")
 T_BANDS_S = {"T1.0-1.6": (1.0, 1.6), "T1.6-2.3": (1.6, 2.3), "T2.3-3.0": (2.3, 3.0)}
@@ -121,22 +121,32 @@ def stratified_suite(role: str, per_cell: int | None = None, change: int | None 
     if n_cell < 0 or n_change < 0 or n_cell + n_change == 0:
         raise ValueError(f"per_cell = {per_cell}, change = {change}: need some episodes")
     rng = np.random.default_rng([ROLE_SEEDS[role], generation])
-    specs = []
-    for family in FAMILIES:
-        for t_name, t_band in T_BANDS_S.items():
-            for p_name, p_band in PAYLOAD_BANDS_KG.items():
-                for _ in range(n_cell):
-                    cond = {"step_period_s": _u(rng, *t_band), "payload_kg": _u(rng, *p_band),
-                            "friction": _u(rng, *FRICTION), "course_steps": COURSE_STEPS}
-                    specs.append(_spec(_family_terrain(family, rng), cond, rng,
-                                       f"{family}|{t_name}|{p_name}"))
-    for _ in range(n_change):
+    grid = [c for c in cells() if c != CHANGE]
+    return [_draw(c, rng) for c in grid for _ in range(n_cell)] + \
+        [_draw(CHANGE, rng) for _ in range(n_change)]
+
+
+def draw_episode(rng: np.random.Generator, change_fraction: float = 0.125) -> EpisodeSpec:
+    """One episode of a random cell, drawn as the suites draw theirs: what learners sample
+    (``suite_env.StratifiedTrainEnv``). ``change_fraction`` of them are change courses."""
+    if rng.random() < change_fraction:
+        return _draw(CHANGE, rng)
+    grid = [c for c in cells() if c != CHANGE]
+    return _draw(grid[int(rng.integers(len(grid)))], rng)
+
+
+def _draw(cell: str, rng: np.random.Generator) -> EpisodeSpec:
+    if cell == CHANGE:
         cond = {"step_period_s": _u(rng, 1.0, 3.0), "payload_kg": _u(rng, 0.0, 1.0),
                 "friction": _u(rng, *FRICTION), "course_steps": COURSE_STEPS,
                 "payload_add_kg": _u(rng, 2.5, 5.0),
                 "payload_add_step": float(rng.integers(3, 9))}
-        specs.append(_spec(_change_terrain(rng), cond, rng, CHANGE))
-    return specs
+        return _spec(_change_terrain(rng), cond, rng, CHANGE)
+    family, t_name, p_name = cell.split("|")
+    cond = {"step_period_s": _u(rng, *T_BANDS_S[t_name]),
+            "payload_kg": _u(rng, *PAYLOAD_BANDS_KG[p_name]),
+            "friction": _u(rng, *FRICTION), "course_steps": COURSE_STEPS}
+    return _spec(_family_terrain(family, rng), cond, rng, cell)
 
 
 def _spec(terrain: Terrain, cond: dict, rng: np.random.Generator, cell: str) -> EpisodeSpec:

@@ -13,7 +13,7 @@ import gymnasium as gym
 
 from .suites import EpisodeSpec
 
-__all__ = ["SuiteEnv", "suite_course_steps"]
+__all__ = ["SuiteEnv", "StratifiedTrainEnv", "suite_course_steps"]
 
 
 def suite_course_steps(specs: list[EpisodeSpec], default: int = 10) -> int:
@@ -49,4 +49,36 @@ class SuiteEnv(gym.Wrapper):
         obs, info = self.env.reset(seed=spec.seed, options={"terrain": spec.terrain,
                                                              "conditions": cond})
         info["episode_label"], info["episode_cell"] = spec.label, spec.cell
+        return obs, info
+
+
+class StratifiedTrainEnv(gym.Wrapper):
+    """Each reset draws a fresh episode from the stratified distribution (``stratified.
+    draw_episode``): what learners sample, the cells of ``val`` and ``heldout`` drawn alike
+    but from the env's own seeded generator, so never their episodes. Make the env with
+    ``course_steps=stratified.COURSE_STEPS``. Named in a config's ``env_wrapper`` (rl-zoo's
+    key), ``train.py`` applies it to the training envs only."""
+
+    def __init__(self, env: gym.Env, change_fraction: float = 0.125) -> None:
+        super().__init__(env)
+        from .stratified import COURSE_STEPS
+
+        if env.unwrapped.course_steps != COURSE_STEPS:
+            raise ValueError(f"StratifiedTrainEnv: make the env with course_steps="
+                             f"{COURSE_STEPS}, not {env.unwrapped.course_steps}")
+        self.change_fraction = change_fraction
+        self._rng = None
+
+    def reset(self, *, seed=None, options=None):
+        import numpy as np
+
+        from .stratified import draw_episode
+
+        if seed is not None or self._rng is None:
+            self._rng = np.random.default_rng(seed)
+        spec = draw_episode(self._rng, self.change_fraction)
+        cond = {k: v for k, v in spec.conditions.items() if k != "course_steps"}
+        obs, info = self.env.reset(seed=int(self._rng.integers(2**31)),
+                                   options={"terrain": spec.terrain, "conditions": cond})
+        info["episode_cell"] = spec.cell
         return obs, info
