@@ -22,17 +22,17 @@ except ModuleNotFoundError:  # Python 3.10
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 # the project's own top-level names (the package, the harness, and scripts importing siblings)
-LOCAL = {"biped_slope_env", "agents", "train", "evaluate", "bench_tick", "conftest"}
+LOCAL = {"biped_slope_env", "agents", "train", "evaluate", "sweep", "bench_tick", "conftest"}
 SOURCES = sorted([*ROOT.glob("biped_slope_env/**/*.py"), *ROOT.glob("agents/*.py"),
                   *ROOT.glob("benchmarks/*.py"), *ROOT.glob("tests/*.py"), ROOT / "train.py",
-                  ROOT / "evaluate.py"])
+                  ROOT / "evaluate.py", ROOT / "sweep.py"])
 
 
 def _modules() -> list[str]:
     pkg = [m.name for m in pkgutil.walk_packages(biped_slope_env.__path__, "biped_slope_env.")]
     agents = [f"agents.{p.stem}" for p in sorted((ROOT / "agents").glob("*.py"))
               if p.stem != "__init__"]
-    return ["biped_slope_env", *pkg, *agents, "train", "evaluate"]
+    return ["biped_slope_env", *pkg, *agents, "train", "evaluate", "sweep"]
 
 
 @pytest.mark.parametrize("name", _modules())

@@ -48,3 +48,19 @@ def test_holm_on_a_textbook_case():
     assert holm([0.01, 0.04, 0.03, 0.005]) == pytest.approx([0.03, 0.06, 0.06, 0.02])
     assert holm([0.5]) == [0.5] and holm([0.9, 0.8]) == [1.0, 1.0]  # capped at 1
     assert holm([0.02, 0.03]) == pytest.approx([0.04, 0.04])  # monotone in the sorted order
+
+
+def test_rliable_summary_of_seeds_on_a_known_case():
+    """Two learned runs that each win every cell against a contender that loses every cell:
+    probability of improvement 1, and the IQMs are the cell scores."""
+    pytest.importorskip("rliable")
+    from agents.seeds_summary import summarise
+
+    cells = 8
+    scores = {"ppo:s0": np.full((1, cells), 1.0), "ppo:s1": np.full((1, cells), 0.8),
+              "contender": np.full((1, cells), 0.2)}
+    out = summarise(scores, "ppo:", reps=200)
+    assert out["runs"] == ["ppo:s0", "ppo:s1"]
+    assert out["probability_of_improvement"]["contender"][0] == pytest.approx(1.0)
+    assert out["iqm"]["contender"][0] == pytest.approx(0.2)
+    assert 0.8 <= out["iqm"]["learned"][0] <= 1.0
