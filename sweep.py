@@ -165,7 +165,11 @@ def parse_args(argv=None):
     ap.add_argument("--eval-freq", type=int, default=None, help="train.py's --eval-freq")
     ap.add_argument("--eval-episodes", type=int, default=None,
                     help="train.py's --eval-episodes")
+    ap.add_argument("--checkpoint-freq", type=int, default=None,
+                    help="train.py's --checkpoint-freq (what an interrupted trial resumes from)")
     ap.add_argument("--n-envs", type=int, default=1, help="envs per trial (default: 1)")
+    ap.add_argument("--action-offset", default=None, metavar="CONSTANT_JSON",
+                    help="train.py's --action-offset: every trial a residual around it")
     ap.add_argument("--cpus-per-trial", type=float, default=1.0)
     ap.add_argument("--address", default=None,
                     help="a Ray cluster's address (default: start Ray on this machine)")
@@ -195,8 +199,10 @@ def main(argv=None) -> int:
     from ray import tune
 
     train_args = []
+    offset = str(pathlib.Path(args.action_offset).resolve()) if args.action_offset else None
     for flag, v in (("--timesteps", args.timesteps), ("--eval-freq", args.eval_freq),
-                    ("--eval-episodes", args.eval_episodes)):
+                    ("--eval-episodes", args.eval_episodes), ("--action-offset", offset),
+                    ("--checkpoint-freq", args.checkpoint_freq)):
         if v is not None:
             train_args += [flag, str(v)]
     common = {"root": str(ROOT), "out": str(out), "base_config": str(base),

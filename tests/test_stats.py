@@ -64,3 +64,13 @@ def test_rliable_summary_of_seeds_on_a_known_case():
     assert out["probability_of_improvement"]["contender"][0] == pytest.approx(1.0)
     assert out["iqm"]["contender"][0] == pytest.approx(0.2)
     assert 0.8 <= out["iqm"]["learned"][0] <= 1.0
+
+
+def test_cell_table_sums_each_stratum_and_keeps_the_change_courses_apart():
+    from biped_slope_env.benchmark.report import cell_table
+
+    cells = {"a|x|p": [1, 2], "a|y|p": [2, 3], "b|x|p": [0, 1], "change": [1, 4]}
+    text = cell_table([{"slope_set": "heldout", "policy": "P", "cells": cells}])
+    for line in ("| a | 3/5 |", "| b | 0/1 |", "| x | 1/3 |", "| y | 2/3 |", "| p | 3/6 |",
+                 "| change | 1/4 |", "| a|y|p | 2/3 |"):
+        assert line in text, line

@@ -119,8 +119,24 @@ def paired_table(rows: list[dict]) -> str:
 
 
 def cell_table(rows: list[dict]) -> str:
-    """Per-cell successes (k/n) of every policy on each stratified suite."""
+    """Per-cell successes (k/n) of every policy on each stratified suite, after the same
+    summed over each terrain family (and T band, payload band)."""
     out = []
+    for set_name in dict.fromkeys(r["slope_set"] for r in rows if "cells" in r):
+        group = [r for r in rows if r["slope_set"] == set_name and "cells" in r]
+        out += [f"By terrain family, T band and payload band on {set_name} "
+                "(successes / episodes; the cell counts summed):", "",
+                "| stratum | " + " | ".join(r["policy"] for r in group) + " |",
+                "|---|" + "---:|" * len(group)]
+        for level in range(3):
+            keys = list(dict.fromkeys(c.split("|")[level] for c in group[0]["cells"]
+                                      if "|" in c))
+            for key in keys:
+                sums = [[sum(v[i] for c, v in r["cells"].items()
+                             if "|" in c and c.split("|")[level] == key) for i in (0, 1)]
+                        for r in group]
+                out.append(f"| {key} | " + " | ".join("{}/{}".format(*x) for x in sums) + " |")
+        out.append("")
     for set_name in dict.fromkeys(r["slope_set"] for r in rows if "cells" in r):
         group = [r for r in rows if r["slope_set"] == set_name and "cells" in r]
         names = list(dict.fromkeys(c for r in group for c in r["cells"]))
