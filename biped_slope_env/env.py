@@ -440,13 +440,15 @@ class BipedSlopeEnv(gym.Env):
         while True:  # one decision period, or (decision="step") until the next landing
             fallen = sim.run(self.n_ticks)
             self._payload_change()
-            chunks += 1
             if fallen:
                 break
-            p_ = plant.torso_pitch_rad()
-            torso_sq += p_ * p_
-            cog_sum += math.hypot(*self._cog_err())
-            self._accumulate_step()
+            chunks += 1
+            e = sim.walker.tracking_errors()
+            pitch = plant.torso_pitch_rad()
+            torso_sq += pitch * pitch
+            cog_sum += math.hypot(e[2], e[3])
+            if self.step_obs:
+                self._accumulate_step(e)
             if (self.decision == "period" or len(sim.walker.records) > landed0
                     or plant.data.time >= ep["time_limit_s"]):
                 break
@@ -456,11 +458,11 @@ class BipedSlopeEnv(gym.Env):
         if unstable:  # keep everything finite: the state is garbage, do not read it further
             plant.reset()
         w = self.reward_weights
-        if chunks == 1 or fallen:  # the state at the decision's end (decision="period")
+        if fallen:  # the state where the fall was seen
             ex, ey = self._cog_err()
             pitch = plant.torso_pitch_rad()
             torso_sq, cog_m = pitch * pitch, math.hypot(ex, ey)
-        else:  # the means over the step's decision periods
+        else:  # the means over the decision's periods (one period: its end state)
             torso_sq, cog_m = torso_sq / chunks, cog_sum / chunks
         steps = len(sim.walker.records)
         done = not fallen and steps >= self.course_steps
@@ -482,17 +484,16 @@ class BipedSlopeEnv(gym.Env):
         obs = self._observation()
         info = self._info(terms)
         info["sim_unstable"] = unstable
-        info["is_success"] = not fallen and steps >= self.course_steps  # SB3's success rate
+        info["is_success"] = done  # SB3's success rate
         if self.render_mode == "human":
             self.render()
         return obs, reward, terminated, truncated, info
 
-    def _accumulate_step(self) -> None:
-        """Sums over the current step for ``step_obs``; at a landing they become the last
-        step's, and the estimate's change is kept."""
+    def _accumulate_step(self, e) -> None:
+        """Sums over the current step for ``step_obs`` (``e``: the walker's tracking errors
+        now); at a landing they become the last step's, and the estimate's change is kept."""
         w = self.sim.walker
         acc = self._step_acc
-        e = w.tracking_errors()
         acc[0] += 1.0
         acc[1] += e[4] * e[4]
         acc[2] += e[2] * e[2] + e[3] * e[3]
