@@ -22,8 +22,10 @@ episodes. The stratified suites (biped_slope_env/benchmark/stratified.py) cross 
 of T, payload and friction with seven terrain families, 42 cells, plus courses whose ground and
 payload change mid-course; their episodes are fixed by their own seeds (--episodes, --seed and
 --exact do not apply):
-  val       138 episodes (3 per cell, 12 change courses): model selection, and nothing else
-  heldout   240 episodes (5 per cell, 30 change courses): reported once per shipped policy
+  val       150 episodes (3 per cell, 12 change courses, 12 friction-patch courses): model
+            selection, and nothing else
+  heldout   270 episodes (5 per cell, 30 change courses, 30 friction-patch courses): reported
+            once per shipped policy
 Their results add the success rate's stratified bootstrap interval, a per-cell table and
 paired differences with bootstrap intervals (docs/statistics.md).
 Each episode draws its own nuisances (the slopes' start and angle jittered by up to 2 cm and

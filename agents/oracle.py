@@ -1,24 +1,39 @@
-"""The per-condition oracle: the best constant gains for each cell, a ceiling for one constant.
+"""The per-condition oracle: the best constant gains for each cell, found by searching on it.
 
     python -m agents.oracle --pool models/constant.json --pool models/constant_strat.json \\
-        --progress models/constant_strat.progress.json --out results/oracle
+        --progress models/constant_strat.progress.json --knots models/schedules/searched_T.json \\
+        --single models/constant.json --out results/oracle
 
 A single constant must serve every cell; an oracle that knows the cell may pick a different
 constant for each. The gap between them is the *headroom* that any conditioning on what the
-controller knows (a schedule, a learned policy) could at most recover with constants.
+controller knows (a schedule, a learned policy) could at most recover with constants. On the
+``change`` courses the oracle is the best constant for the whole changing course: what online
+tuning, and only online tuning, can beat.
 
-How, so that the held-out suite only scores:
-1. a pool of constants: the hand-tuned gains (zero), the ``--pool`` files, and each
-   generation's best candidate of a search (``--progress``, written by ``agents/search.py``);
-2. every pool member walks ``val``; for each cell the member with the most successes there
-   (then the highest mean return) is that cell's pick;
-3. each cell's pick walks that cell's ``heldout`` episodes. The oracle's heldout success is
-   the sum over cells. The pool member that is best on ``val`` overall is the single constant
-   it is compared with, on the same heldout episodes.
+The search, per cell, on that cell's own fresh ``train``-role draws (never a val or heldout
+episode), with common random numbers (every candidate walks the same episodes):
 
-This is a lower bound on the true per-cell optimum (the pool is finite and 3 val episodes
-pick), so the headroom it reports is a lower bound too. Written to ``--out``:
-``oracle.json`` (the picks, val and heldout per cell) and ``headroom.md`` (the table).
+1. **candidates**: the hand-tuned gains (zero), the ``--pool`` files, each generation's best of
+   a search (``--progress``, from ``agents/search.py``), and each knot of a searched schedule
+   (``--knots``: the gains it found best at one T, a constant in its own right);
+2. **round 1**: every candidate walks ``--round1`` episodes of the cell;
+3. **round 2**: the best ``--keep`` of round 1 (most successes, then mean return) and
+   ``--perturb`` Gaussian perturbations of the round-1 winner (σ ``--sigma`` in action units)
+   walk ``--round2`` further episodes; the cell's pick is the best over both rounds' episodes
+   it walked (round-1 survivors have round1 + round2, perturbations round2 only: compared
+   on the round-2 episodes, which all of them walked).
+4. each pick walks its cell's ``heldout`` episodes; so does ``--single``, the one constant it
+   is compared with (chosen on ``val`` beforehand, never on heldout).
+
+Why this and not the first version (picking from 9 constants on the 3 ``val`` episodes of a
+cell): that one scored 0.617 against the single constant's 0.642 on heldout. Three episodes
+cannot tell constants apart, so it picked noise; a ceiling must be searched on enough draws.
+
+The picks are still a lower bound on the true per-cell optimum (a finite search), so the
+headroom is a lower bound too. Written to ``--out``: ``search.json`` (every round's scores, kept
+so that an interrupted run resumes after the last finished round, and a cell added later is
+searched alone), ``oracle.json`` (the picks,
+heldout per cell) and ``headroom.md`` (the table).
 """
 
 from __future__ import annotations
@@ -34,6 +49,8 @@ import numpy as np
 from biped_slope_env.fileio import atomic_write_text
 from biped_slope_env.workers import process_pool
 
+SEARCH_SEED = 9_000  # the train-role generation base of the oracle's per-cell draws
+
 
 def _run(args):
     from agents.constant import ConstantPolicy
@@ -44,7 +61,9 @@ def _run(args):
     return bool(r["success"]), float(r["return"])
 
 
-def pool_members(files: list[str], progress: list[str]) -> dict[str, list[float]]:
+def pool_members(files: list[str], progress: list[str],
+                 knots: list[str] = ()) -> dict[str, list[float]]:
+    """Named candidate constants, duplicates (same action) dropped."""
     members = {"hand-tuned": [0.0] * 6}
     for f in files:
         members[pathlib.Path(f).stem] = json.loads(pathlib.Path(f).read_text())["action"]
@@ -52,7 +71,91 @@ def pool_members(files: list[str], progress: list[str]) -> dict[str, list[float]
         for h in json.loads(pathlib.Path(f).read_text()):
             x = np.clip(h["best_x"], -1, 1).tolist()
             members[f"{pathlib.Path(f).name.split('.')[0]}:gen{h['generation']}"] = x
-    return members
+    for f in knots:
+        table = json.loads(pathlib.Path(f).read_text())
+        if len(table["inputs"]) != 1:
+            raise ValueError(f"{f}: --knots takes a one-input schedule")
+        for g, a in zip(table["grid"][0], table["actions"], strict=True):
+            members[f"{pathlib.Path(f).stem}@{table['inputs'][0]}={g:g}"] = list(a)
+    out, seen = {}, set()
+    for name, a in members.items():
+        key = tuple(round(float(v), 9) for v in a)
+        if key not in seen:
+            seen.add(key)
+            out[name] = [float(v) for v in a]
+    return out
+
+
+def cell_draws(cell: str, n: int, round_: int) -> list:
+    """``n`` fresh train-role episodes of one cell, for one search round."""
+    from biped_slope_env.benchmark.stratified import ROLE_SEEDS, _draw, cells
+
+    rng = np.random.default_rng([ROLE_SEEDS["train"], SEARCH_SEED + cells().index(cell),
+                                 round_])
+    return [_draw(cell, rng) for _ in range(n)]
+
+
+def _best(scores: dict[str, np.ndarray]) -> list[str]:
+    """Names by (successes, mean return), best first; ``scores[name]`` rows are (ok, return)."""
+    return sorted(scores, key=lambda n: (scores[n][:, 0].sum(), scores[n][:, 1].mean()),
+                  reverse=True)
+
+
+def search(members: dict[str, list[float]], cell_names: list[str], args, pool, saved: dict,
+           save) -> dict:
+    """Both rounds for every cell (one map per round, so both workers stay busy)."""
+    from tqdm import tqdm
+
+    saved.setdefault("round1", {})
+    todo = [c for c in cell_names if c not in saved["round1"]]
+    if todo:
+        jobs, keys = [], []
+        for c in todo:
+            for s in cell_draws(c, args.round1, 1):
+                for n, a in members.items():
+                    jobs.append((a, s))
+                    keys.append((c, n))
+        res = list(tqdm(pool.map(_run, jobs), total=len(jobs), desc="oracle round 1"))
+        r1 = {c: {n: [] for n in members} for c in todo}
+        for (c, n), r in zip(keys, res, strict=True):
+            r1[c][n].append(r)
+        saved["round1"].update(r1)
+        save()
+    r1 = {c: {n: np.array(v, dtype=float) for n, v in d.items()}
+          for c, d in saved["round1"].items()}
+    saved.setdefault("round2", {})
+    saved.setdefault("round2_candidates", {})
+    todo = [c for c in cell_names if c not in saved["round2"]]
+    if todo:
+        cand = {}
+        for c in todo:
+            ranked = _best(r1[c])
+            rng = np.random.default_rng([SEARCH_SEED, cell_names.index(c)])
+            cand[c] = {n: members[n] for n in ranked[:args.keep]}
+            w = np.array(members[ranked[0]])
+            for k in range(args.perturb):
+                x = np.clip(w + args.sigma * rng.standard_normal(6), -1, 1)
+                cand[c][f"{ranked[0]}+perturb{k}"] = x.tolist()
+        jobs, keys = [], []
+        for c in todo:
+            for s in cell_draws(c, args.round2, 2):
+                for n, a in cand[c].items():
+                    jobs.append((a, s))
+                    keys.append((c, n))
+        res = list(tqdm(pool.map(_run, jobs), total=len(jobs), desc="oracle round 2"))
+        r2 = {c: {n: [] for n in cand[c]} for c in todo}
+        for (c, n), r in zip(keys, res, strict=True):
+            r2[c][n].append(r)
+        saved["round2"].update(r2)
+        saved["round2_candidates"].update(cand)
+        save()
+    picks = {}
+    for c in cell_names:
+        r2 = {n: np.array(v, dtype=float) for n, v in saved["round2"][c].items()}
+        name = _best(r2)[0]
+        picks[c] = dict(name=name, action=saved["round2_candidates"][c][name],
+                        round2_successes=int(r2[name][:, 0].sum()), round2_n=len(r2[name]))
+    return picks
 
 
 def main(argv=None) -> int:
@@ -61,45 +164,61 @@ def main(argv=None) -> int:
     ap.add_argument("--pool", action="append", default=[], help="a constant-gains JSON")
     ap.add_argument("--progress", action="append", default=[],
                     help="a search's progress file: each generation's best joins the pool")
+    ap.add_argument("--knots", action="append", default=[],
+                    help="a one-input schedule JSON: each knot's gains join the pool")
+    ap.add_argument("--single", required=True,
+                    help="the single constant (JSON) to compare with, chosen on val beforehand")
+    ap.add_argument("--round1", type=int, default=3, help="episodes per candidate, round 1")
+    ap.add_argument("--round2", type=int, default=8, help="episodes per candidate, round 2")
+    ap.add_argument("--keep", type=int, default=3, help="round-1 survivors per cell")
+    ap.add_argument("--perturb", type=int, default=3,
+                    help="perturbations of the round-1 winner per cell")
+    ap.add_argument("--sigma", type=float, default=0.3,
+                    help="perturbation std [action units]")
     ap.add_argument("--out", default="results/oracle")
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args(argv)
     from tqdm import tqdm
 
-    from biped_slope_env.benchmark.stratified import stratified_suite
+    from agents.constant import ConstantPolicy
+    from biped_slope_env.benchmark.stratified import cells, stratified_suite
 
-    members = pool_members(args.pool, args.progress)
-    names = list(members)
-    val, heldout = stratified_suite("val"), stratified_suite("heldout")
-    cells = list(dict.fromkeys(s.cell for s in val))
+    members = pool_members(args.pool, args.progress, args.knots)
+    single = ConstantPolicy.load(args.single).action.tolist()
+    cell_names = cells()
+    heldout = stratified_suite("heldout")
+    outdir = pathlib.Path(args.out)
+    outdir.mkdir(parents=True, exist_ok=True)
+    state_file = outdir / "search.json"
+    config = dict(members=members, round1=args.round1, round2=args.round2, keep=args.keep,
+                  perturb=args.perturb, sigma=args.sigma)
+    saved = json.loads(state_file.read_text()) if state_file.exists() else {}
+    if saved and saved.get("config") != config:
+        raise SystemExit(f"error: {state_file} was written with other settings; "
+                         "remove it or pass the same ones")
+    saved["config"] = config
+
+    def save():
+        atomic_write_text(state_file, json.dumps(saved))
+
     t0 = time.time()
     with process_pool(args.workers) as pool:
-        jobs = [(members[n], s) for n in names for s in val]
-        res = np.array(list(tqdm(pool.map(_run, jobs), total=len(jobs), desc="pool on val")),
-                       dtype=float).reshape(len(names), len(val), 2)
-        val_cell = {c: np.array([s.cell == c for s in val]) for c in cells}
-        picks = {}
-        for c, mask in val_cell.items():
-            score = [(res[i, mask, 0].sum(), res[i, mask, 1].mean()) for i in range(len(names))]
-            picks[c] = names[max(range(len(names)), key=lambda i: score[i])]
-        overall = [(res[i, :, 0].mean(), res[i, :, 1].mean()) for i in range(len(names))]
-        single = names[max(range(len(names)), key=lambda i: overall[i])]
-        # heldout: each cell's pick on that cell, and the single best constant everywhere
-        jobs = [(members[picks[s.cell]], s) for s in heldout] + \
-            [(members[single], s) for s in heldout]
+        picks = search(members, cell_names, args, pool, saved, save)
+        jobs = [(picks[s.cell]["action"], s) for s in heldout] + [(single, s) for s in heldout]
         out = np.array(list(tqdm(pool.map(_run, jobs), total=len(jobs),
                                  desc="picks on heldout")), dtype=float)
     n = len(heldout)
     oracle_ok, single_ok = out[:n, 0], out[n:, 0]
     table = {}
-    for c in cells:
+    for c in cell_names:
         m = np.array([s.cell == c for s in heldout])
-        table[c] = dict(pick=picks[c], val_pick_successes=int(res[names.index(picks[c]),
-                                                                  val_cell[c], 0].sum()),
+        table[c] = dict(pick=picks[c]["name"], action=picks[c]["action"],
+                        round2=f"{picks[c]['round2_successes']}/{picks[c]['round2_n']}",
                         n=int(m.sum()), oracle=int(oracle_ok[m].sum()),
                         single=int(single_ok[m].sum()))
-    result = dict(pool=members, single_best_on_val=single,
-                  val_success={nm: float(res[i, :, 0].mean()) for i, nm in enumerate(names)},
+    n_search = sum(len(v) for d in saved["round1"].values() for v in d.values()) + \
+        sum(len(v) for d in saved["round2"].values() for v in d.values())
+    result = dict(pool=members, single=args.single, search_episodes=n_search,
                   heldout_oracle_success=float(oracle_ok.mean()),
                   heldout_single_success=float(single_ok.mean()), cells=table,
                   heldout_records=[dict(cell=s.cell, seed=s.seed, oracle=bool(a), single=bool(b))
@@ -107,11 +226,9 @@ def main(argv=None) -> int:
                                                       strict=True)],
                   wall_s=time.time() - t0,
                   command=" ".join(["python -m agents.oracle", *sys.argv[1:]]))
-    outdir = pathlib.Path(args.out)
-    outdir.mkdir(parents=True, exist_ok=True)
     atomic_write_text(outdir / "oracle.json", json.dumps(result, indent=2))
     atomic_write_text(outdir / "headroom.md", headroom_markdown(result))
-    print(f"oracle {oracle_ok.mean():.3f} vs single best constant ({single}) "
+    print(f"oracle {oracle_ok.mean():.3f} vs single constant ({args.single}) "
           f"{single_ok.mean():.3f} on heldout; wrote {outdir}/oracle.json, headroom.md")
     return 0
 
@@ -123,16 +240,17 @@ def headroom_markdown(result: dict) -> str:
     recs = result["heldout_records"]
     d, lo, hi = paired_bootstrap_ci([r["oracle"] for r in recs], [r["single"] for r in recs],
                                     [r["cell"] for r in recs])
-    lines = [f"Per-condition oracle (a pool of {len(result['pool'])} constants, picked per cell "
-             f"on val) against the single constant best on val "
-             f"({result['single_best_on_val']}), on heldout: "
-             f"{result['heldout_oracle_success']:.3f} vs {result['heldout_single_success']:.3f}, "
-             f"headroom {d:+.3f} [{lo:+.3f}, {hi:+.3f}] (paired bootstrap within cells).", "",
-             "| cell | oracle's pick | oracle | single constant | headroom |",
-             "|---|---|---:|---:|---:|"]
+    lines = [f"Per-condition oracle (the best of {len(result['pool'])} constants and local "
+             f"perturbations, searched per cell on {result['search_episodes']} train-role "
+             f"episodes) against the single constant ({result['single']}, chosen on val), on "
+             f"heldout: {result['heldout_oracle_success']:.3f} vs "
+             f"{result['heldout_single_success']:.3f}, headroom {d:+.3f} [{lo:+.3f}, {hi:+.3f}] "
+             "(paired bootstrap within cells).", "",
+             "| cell | oracle's pick | its round-2 successes | oracle | single constant | "
+             "headroom |", "|---|---|---:|---:|---:|---:|"]
     for c, t in result["cells"].items():
-        lines.append(f"| {c} | {t['pick']} | {t['oracle']}/{t['n']} | {t['single']}/{t['n']} | "
-                     f"{t['oracle'] - t['single']:+d} |")
+        lines.append(f"| {c} | {t['pick']} | {t['round2']} | {t['oracle']}/{t['n']} | "
+                     f"{t['single']}/{t['n']} | {t['oracle'] - t['single']:+d} |")
     return "\n".join(lines) + "\n"
 
 

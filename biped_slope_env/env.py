@@ -108,6 +108,9 @@ CONDITIONS = {
     "payload_add_kg": (0.0, 10.0, 0.0),  # added to the plant's payload mid-course ...
     "payload_add_step": (0.0, 100.0, 0.0),  # ... once this many steps have landed (0: never)
     "friction": (0.2, 2.0, 1.0),
+    "patch_friction": (0.0, 2.0, 0.0),  # a stretch of ground with this friction (0: none) ...
+    "patch_start_m": (0.0, 30.0, 0.0),  # ... from here (>= terrain.MIN_START_M) ...
+    "patch_length_m": (0.0, 5.0, 0.0),  # ... this long, horizontally (0: none)
     "model_mass_scale": (0.5, 1.5, 1.0),
     "encoder_noise_rad": (0.0, 0.01, 0.0),
     "touch_noise_n": (0.0, 20.0, 0.0),
@@ -243,6 +246,8 @@ class BipedSlopeEnv(gym.Env):
     | payload_add_kg | 0.0 | payload added mid-course, in the plant (a load picked up) |
     | payload_add_step | 0 | ... once this many steps have landed (0: never); rounded |
     | friction | 1.0 | ground friction; number or range |
+    | patch_friction | 0.0 | friction of a stretch of ground (0: no patch), in the plant |
+    | patch_start_m, patch_length_m | 0.0 | where the patch begins (x >= 0.17 m), how long |
     | model_mass_scale | 1.0 | controller's link masses / plant's; number or range |
     | encoder_noise_rad | 0.0 | encoder noise std; number or range |
     | touch_noise_n | 0.0 | touch-force noise std [N]; number or range |
@@ -256,8 +261,10 @@ class BipedSlopeEnv(gym.Env):
     | width, height | 640, 360 | rendered frame size |
 
     ## Version history
-    - v0: first release (``controller_obs`` and ``train_angle_deg`` added later; their defaults
-      leave the observation layout and the distribution as they were).
+    - v0: first release (``controller_obs``, ``train_angle_deg``, the step decisions and
+      observations, the mid-course payload and the friction patch added later; their defaults
+      leave the observation layout, the distribution and the physics as they were: torque
+      traces bit-identical).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}  # per instance: below
@@ -268,6 +275,7 @@ class BipedSlopeEnv(gym.Env):
                  time_limit_s: float | None = None, step_period_s=3.0, payload_kg=0.0,
                  friction=1.0, model_mass_scale=1.0, encoder_noise_rad=0.0, touch_noise_n=0.0,
                  dob_inertia_scale=1.0, payload_add_kg=0.0, payload_add_step=0,
+                 patch_friction=0.0, patch_start_m=0.0, patch_length_m=0.0,
                  reward_weights: dict | None = None,
                  controller_obs: bool = False, step_obs: bool = False,
                  decision: str = "period", terminate_on_success: bool = False,
@@ -318,6 +326,9 @@ class BipedSlopeEnv(gym.Env):
             "dob_inertia_scale": _condition("dob_inertia_scale", dob_inertia_scale),
             "payload_add_kg": _condition("payload_add_kg", payload_add_kg),
             "payload_add_step": _condition("payload_add_step", payload_add_step),
+            "patch_friction": _condition("patch_friction", patch_friction),
+            "patch_start_m": _condition("patch_start_m", patch_start_m),
+            "patch_length_m": _condition("patch_length_m", patch_length_m),
         }
         self.reward_weights = dict(DEFAULT_REWARD_WEIGHTS)
         for k, v in (reward_weights or {}).items():
@@ -386,7 +397,11 @@ class BipedSlopeEnv(gym.Env):
         sim.walker = Walker(params, model_mass_scale=cond["model_mass_scale"],
                             dob_inertia_scale=cond["dob_inertia_scale"])
         sim.plant.set_payload(cond["payload_kg"])
-        sim.plant.set_friction(cond["friction"])
+        patch = None
+        if cond["patch_friction"] > 0 and cond["patch_length_m"] > 0:
+            x0 = cond["patch_start_m"]
+            patch = (x0, x0 + cond["patch_length_m"], cond["patch_friction"])
+        sim.plant.set_friction(cond["friction"], patch)
         sim.set_sensor_noise(np.random.default_rng(self.np_random.integers(2**63)),
                              cond["encoder_noise_rad"], cond["touch_noise_n"])
         sim.reset(terrain)

@@ -9,8 +9,15 @@
 - Feet 0.24 m long (toe 0.16 m, heel 0.08 m from the sole point under the ankle) with box soles
   and touch sensors at toe and heel; legs and feet do not collide with each other, only with
   the ground (and a fallen thigh or torso touches the ground too, which is how falls are seen).
-- The ground: one box per terrain segment (``terrain.MAX_SEGMENTS + 1`` pre-allocated), moved
-  and resized by ``set_terrain`` between episodes without recompiling.
+- The ground: one box per terrain segment (``terrain.MAX_SEGMENTS + 1`` pre-allocated, and two
+  more for a friction patch's edges), moved and resized by ``set_terrain`` between episodes
+  without recompiling.
+- Friction: MuJoCo takes the larger of a contact pair's two coefficients. Without a patch the
+  soles and the ground share the episode's coefficient. A friction *patch* (a stretch of
+  ground, slippery or grippy) is its own box, cut from the segment it lies on with the same
+  surface; the soles' coefficient is then set to 0, so that every contact takes the ground's:
+  the patch's where the foot stands on it, the episode's elsewhere. Nothing else of the
+  contact changes (solref and solimp are mixed as before).
 
 The plant exposes what the real robot's sensors give (``q``, ``qd``: encoders and joint
 velocities, physical order; ``touch``: the four touch forces), the motors' inputs (``ctrl``),
@@ -29,13 +36,13 @@ import mujoco
 import numpy as np
 
 from .params import Params
-from .terrain import MAX_SEGMENTS, Terrain
+from .terrain import COURSE_END_M, MAX_SEGMENTS, MIN_START_M, Terrain
 
 __all__ = ["Plant", "JOINTS", "TOUCH", "build_xml", "standing_posture"]
 
 JOINTS = ("L_hip", "L_knee", "L_ankle", "R_hip", "R_knee", "R_ankle")
 TOUCH = ("L_toe", "L_heel", "R_toe", "R_heel")
-N_GROUND = MAX_SEGMENTS + 1
+N_GROUND = MAX_SEGMENTS + 3  # a box per segment, the flat start, a patch's two cuts
 GROUND_THICKNESS_M = 0.1
 GROUND_HALF_WIDTH_M = 0.4
 SOLE_HALF_THICKNESS_M = 0.005
@@ -222,7 +229,10 @@ class Plant:
         self._robot_geom_mask[sorted(self.robot_geoms - self.foot_geoms)] = True
         self._payload_id = m.body("payload").id
         self._scratch = mujoco.MjData(m)
-        self._friction_geoms = [*self._ground_ids, *(m.geom(f"{s}_sole").id for s in "LR")]
+        self._sole_geoms = [m.geom(f"{s}_sole").id for s in "LR"]
+        self._mu = float(m.geom_friction[self._sole_geoms[0], 0])
+        self._patch: tuple[float, float, float] | None = None
+        self._box_x: list[tuple[float, float]] = []  # x extent [m] of each ground box in use
         self.terrain = Terrain([])
         self.set_terrain(terrain if terrain is not None else Terrain([]))
 
@@ -238,11 +248,44 @@ class Plant:
         # MjData keeps a running episode's state, so a load can be picked up mid-course
         mujoco.mj_setConst(self.model, self._scratch)
 
-    def set_friction(self, mu: float) -> None:
-        """Sliding friction of feet and ground (MuJoCo uses the larger of the pair's)."""
+    def set_friction(self, mu: float,
+                     patch: tuple[float, float, float] | None = None) -> None:
+        """Sliding friction of feet and ground, and optionally a patch of other friction.
+
+        ``patch = (start_m, end_m, mu_patch)``: the ground from ``start_m`` to ``end_m``
+        (horizontal x [m], in front of the robot's start) has ``mu_patch`` instead.
+        """
         if not (math.isfinite(mu) and mu > 0):
             raise ValueError(f"friction = {mu}: must be a number > 0")
-        self.model.geom_friction[self._friction_geoms, 0] = mu
+        if patch is not None:
+            x0, x1, mu_p = (float(v) for v in patch)
+            if not (math.isfinite(mu_p) and mu_p > 0):
+                raise ValueError(f"patch friction = {mu_p}: must be a number > 0")
+            if not (MIN_START_M <= x0 < x1 <= COURSE_END_M):
+                raise ValueError(f"friction patch from {x0} m to {x1} m: must satisfy "
+                                 f"{MIN_START_M} <= start < end <= {COURSE_END_M}")
+            patch = (x0, x1, mu_p)
+        old = self._mu, self._patch
+        self._mu, self._patch = float(mu), patch
+        if patch == old[1]:
+            self._apply_friction()
+            return
+        try:
+            self.set_terrain(self.terrain)  # the patch's edges cut the ground boxes
+        except ValueError:
+            self._mu, self._patch = old
+            raise
+
+    def friction_at(self, x: float) -> float:
+        """Ground truth: the friction coefficient of the ground at horizontal ``x`` [m]."""
+        p = self._patch
+        return p[2] if p is not None and p[0] <= x < p[1] else self._mu
+
+    def _apply_friction(self) -> None:
+        f = self.model.geom_friction
+        for gid, (x0, x1) in zip(self._ground_ids, self._box_x, strict=False):
+            f[gid, 0] = self.friction_at(0.5 * (x0 + x1))
+        f[self._sole_geoms, 0] = self._mu if self._patch is None else 0.0
 
     # --- terrain ----------------------------------------------------------------------------
     def set_terrain(self, terrain: Terrain) -> None:
@@ -255,10 +298,17 @@ class Plant:
         if not isinstance(terrain, Terrain):
             terrain = Terrain(terrain)
         m = self.model
-        boxes = terrain.boxes(GROUND_THICKNESS_M)
+        cuts = self._patch[:2] if self._patch is not None else ()
+        boxes = terrain.boxes(GROUND_THICKNESS_M, cuts)
+        if len(boxes) > N_GROUND:
+            raise ValueError(f"terrain {terrain!r} with a friction patch from {cuts[0]} m to "
+                             f"{cuts[1]} m needs {len(boxes)} ground boxes: at most {N_GROUND}")
+        self._box_x = []
         for i, (gid, bid) in enumerate(zip(self._ground_ids, self._ground_bodies, strict=True)):
             if i < len(boxes):
                 cx, cz, half, a = boxes[i]
+                mid = cx - math.sin(a) * GROUND_THICKNESS_M / 2  # the top face's middle, in x
+                self._box_x.append((mid - half * math.cos(a), mid + half * math.cos(a)))
                 size = (half, GROUND_HALF_WIDTH_M, GROUND_THICKNESS_M / 2)
                 pos = (cx, 0.0, cz)
                 # rotation about +y by -a tilts the box's +x axis up by a (uphill positive)
@@ -273,6 +323,7 @@ class Plant:
             m.geom_aabb[gid] = (0.0, 0.0, 0.0, *size)
             m.bvh_aabb[m.body_bvhadr[bid]] = (0.0, 0.0, 0.0, *size)
         self.terrain = terrain
+        self._apply_friction()
 
     # --- state ------------------------------------------------------------------------------
     def reset(self, rear_m: float | None = None) -> None:

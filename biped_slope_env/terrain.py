@@ -88,13 +88,20 @@ class Terrain:
         """(x, z) vertices of the surface from the flat start to the course end [m]."""
         return self._xs.copy(), self._heights.copy()
 
-    def boxes(self, thickness_m: float = 0.1) -> list[tuple[float, float, float, float]]:
-        """One box per segment, top face on the surface: (cx, cz, half_length, angle_rad)."""
+    def boxes(self, thickness_m: float = 0.1,
+              splits: Sequence[float] = ()) -> list[tuple[float, float, float, float]]:
+        """One box per segment, top face on the surface: (cx, cz, half_length, angle_rad).
+
+        ``splits`` [m] cut a segment into collinear boxes there (the surface is unchanged), so
+        that a stretch of ground can carry its own friction (``Plant.set_friction``'s patch).
+        """
+        cuts = {float(x) for x in splits if self._xs_list[0] < x < self._xs_list[-1]}
+        # every box edge, with its height: breakpoints keep their own (exact) heights
+        edges = sorted({**{x: h for x, h in zip(self._xs_list, self._h_list, strict=True)},
+                        **{x: self.height(x) for x in cuts - set(self._xs_list)}}.items())
         out = []
-        for i, a_deg in enumerate(self._angles_deg):
-            a = math.radians(a_deg)
-            x0, x1 = self._xs[i], self._xs[i + 1]
-            z0, z1 = self._heights[i], self._heights[i + 1]
+        for (x0, z0), (x1, z1) in zip(edges[:-1], edges[1:], strict=False):
+            a = math.radians(self._angles_list[self._index(x0)])
             half = 0.5 * math.hypot(x1 - x0, z1 - z0)
             nx, nz = -math.sin(a), math.cos(a)  # upward normal of the segment
             cx = 0.5 * (x0 + x1) - nx * thickness_m / 2

@@ -14,6 +14,8 @@ from biped_slope_env.benchmark import EpisodeSpec
 from biped_slope_env.benchmark.stratified import (
     CHANGE,
     FAMILIES,
+    PATCH,
+    PATCH_FRICTION,
     PAYLOAD_BANDS_KG,
     T_BANDS_S,
     cells,
@@ -50,11 +52,15 @@ def test_every_cell_is_covered_by_distinct_draws_within_its_bands(role, per_cell
     specs = stratified_suite(role)
     assert len({_key(s) for s in specs}) == len(specs)  # no episode repeats another
     counts = {c: sum(s.cell == c for s in specs) for c in cells()}
-    assert counts.pop(CHANGE) == change
+    assert counts.pop(CHANGE) == counts.pop(PATCH) == change
     assert set(counts.values()) == {per_cell} and len(counts) == len(FAMILIES) * 3 * 2
     for s in specs:
         if s.cell == CHANGE:
             assert len(s.terrain.segments) == 5 and s.conditions["payload_add_kg"] >= 2.5
+            continue
+        if s.cell == PATCH:
+            assert len(s.terrain.segments) == 5 and "payload_add_kg" not in s.conditions
+            assert PATCH_FRICTION[0] <= s.conditions["patch_friction"] <= PATCH_FRICTION[1]
             continue
         family, t_band, p_band = s.cell.split("|")
         lo, hi = T_BANDS_S[t_band]
@@ -68,6 +74,59 @@ def test_every_cell_is_covered_by_distinct_draws_within_its_bands(role, per_cell
             assert angles[0] < 0 < angles[1]
         if family == "flat":
             assert angles == []
+
+
+def test_the_patch_courses_left_every_other_episode_as_it_was():
+    """They come from a random stream of their own: the episodes before them are the ones
+    the first heldout run walked (its first and last seeds pinned here)."""
+    for role, n in (("heldout", 240), ("val", 138)):
+        with_patch = stratified_suite(role)
+        without = stratified_suite(role, patch=0)
+        assert [_key(s) for s in with_patch[:n]] == [_key(s) for s in without]
+        assert {s.cell for s in with_patch[n:]} == {PATCH}
+    heldout = stratified_suite("heldout")
+    assert (heldout[0].seed, heldout[239].seed) == (1616604604, 68577792)
+
+
+def test_a_friction_patch_is_ground_of_its_own_friction_and_slippery_ground_slides():
+    """The patch is a ground box of its own: contacts on it take its friction, contacts off it
+    the episode's. On +15 deg at T = 2 s with the hand-tuned gains, a flat-loaded stance foot
+    on the patch slides back down the slope by 2 mm at mu 1, and the course is walked; at
+    mu 0.3 it is still walked; at mu 0.05 the foot slides by centimetres and the robot falls."""
+    def walk(mu):
+        env = gym.make("BipedSlope-v0", course_steps=10)
+        env.reset(seed=0, options={"terrain": [(0.25, 15.0)], "conditions": dict(
+            step_period_s=2.0, patch_friction=mu, patch_start_m=0.3, patch_length_m=0.6)})
+        plant = env.unwrapped.sim.plant
+        data = plant.data
+        frictions, slide, start = set(), 0.0, {}
+        while True:
+            _, _, term, trunc, info = env.step(np.zeros(6))
+            for c in data.contact[:data.ncon]:
+                if {c.geom1, c.geom2} & plant.foot_geoms:  # a sole on a ground box
+                    ground = c.geom1 if c.geom2 in plant.foot_geoms else c.geom2
+                    on = bool(0.3 <= data.geom_xpos[ground][0] < 0.9)  # the box's centre
+                    frictions.add((on, round(float(c.friction[0]), 6)))
+            for k, side in enumerate("LR"):  # a foot loaded at toe and heel, on the patch
+                x = plant.sole_point(side)[0]
+                if min(plant.touch[2 * k], plant.touch[2 * k + 1]) > 5.0 and 0.3 <= x < 0.9:
+                    start.setdefault(side, x)
+                    slide = max(slide, start[side] - x)  # how far it went back down
+                else:
+                    start.pop(side, None)
+            if term or trunc:
+                env.close()
+                return frictions, slide, info
+
+    frictions, slide, info = walk(1.0)
+    assert frictions == {(True, 1.0), (False, 1.0)}
+    assert info["steps_completed"] == 10 and not info["fallen"] and slide < 0.005
+    frictions, slide, info = walk(0.3)
+    assert frictions == {(True, 0.3), (False, 1.0)}
+    assert info["steps_completed"] == 10 and not info["fallen"]
+    frictions, slide, info = walk(0.05)
+    assert (True, 0.05) in frictions
+    assert info["fallen"] and slide > 0.02
 
 
 def test_a_payload_picked_up_mid_course_reaches_the_plant_and_the_walk_goes_on():
@@ -143,7 +202,7 @@ def test_training_draws_every_kind_of_cell_but_never_a_val_or_heldout_episode():
         _, info = env.reset()
         seen.add(info["episode_cell"].split("|")[0])
         drawn.add((tuple(info["terrain"]), info["conditions"]["step_period_s"]))
-    assert seen == {*FAMILIES, CHANGE}
+    assert seen == {*FAMILIES, CHANGE}  # no patch course unless asked for
     fixed = {(s.terrain.segments, s.conditions["step_period_s"])
              for s in stratified_suite("val") + stratified_suite("heldout")}
     assert not drawn & fixed

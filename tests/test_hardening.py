@@ -77,6 +77,11 @@ def test_bad_parameters_and_terrain_fail_before_the_physics(env):
         env.reset(options={"terrain": [(-0.2, 5.0)]})
     with pytest.raises(ValueError, match="pair of numbers"):
         env.reset(options={"terrain": [(0.3, "steep")]})
+    with pytest.raises(ValueError, match="friction patch from 0.05 m"):  # under the feet
+        env.reset(options={"conditions": {"patch_friction": 0.2, "patch_start_m": 0.05,
+                                          "patch_length_m": 0.5}})
+    with pytest.raises(ValueError, match="patch_friction"):
+        env.reset(options={"conditions": {"patch_friction": -0.2}})
 
 
 def _inject_nan(e):

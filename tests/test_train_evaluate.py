@@ -192,3 +192,38 @@ def test_resume_keeps_the_earlier_evaluations_and_best_score(tiny_config, tmp_pa
     assert resumed.best_mean_reward == max(np.mean(r) for r in after[1])
     cfg = yaml.safe_load((out / "config.yml").read_text())
     assert "--resume" in cfg["command"] and len(cfg["earlier_commands"]) == 1
+
+
+def test_model_selection_takes_success_before_return(monkeypatch):
+    """Issue 14: of two evaluations that disagree, the one with more successes is kept, even
+    with the lower return; a later one with a higher return but fewer successes is not."""
+    from types import SimpleNamespace
+
+    import gymnasium as gym
+    from stable_baselines3.common.callbacks import EvalCallback
+    from stable_baselines3.common.logger import configure
+
+    from agents.ppo import success_first_eval_callback
+
+    # (returns, successes) of three evaluations in turn: the second succeeds more with less
+    # return, the third has the best return of all but fewer successes than the second
+    scripted = iter([([50.0, 50.0], [1.0, 0.0]), ([10.0, 10.0], [1.0, 1.0]),
+                     ([90.0, 90.0], [0.0, 1.0])])
+
+    def fake_evaluation(self):
+        r, s = next(scripted)
+        self.evaluations_results.append(r)
+        self.evaluations_successes.append(s)
+        return True
+
+    monkeypatch.setattr(EvalCallback, "_on_step", fake_evaluation)
+    kept = []
+    cb = success_first_eval_callback(gym.make("CartPole-v1"), n_eval_episodes=2, eval_freq=1,
+                                     log_path=None,
+                                     on_new_best=lambda: kept.append(len(cb.evaluations_results)))
+    cb.model = SimpleNamespace(logger=configure(None, []))
+    for _ in range(3):
+        cb.n_calls += 1
+        cb._on_step()
+    assert kept == [1, 2]  # the first, then the all-success one; never the high-return third
+    assert cb.best_key == (1.0, 10.0)

@@ -14,6 +14,15 @@ draw of the conditions, and the draws are crossed with the ground:
   times (up, flat, down, then a ridge: up and down again), and a payload is picked up in the
   plant at a random step (env conditions ``payload_add_kg`` / ``payload_add_step``). T is drawn
   over the whole 1-3 s. No gains fixed for the episode can be right before and after.
+- **friction-patch courses** (cell ``patch``): the change courses' ground with a slippery
+  stretch on it instead of the load (``PATCH_FRICTION``, 0.3-0.6 m long, starting 0.3-0.7 m
+  out: env conditions ``patch_friction``, ``patch_start_m``, ``patch_length_m``; in the plant,
+  a ground box of its own). Measured with the hand-tuned gains at T = 2 s over a patch from
+  0.3 to 0.9 m: at μ 0.3 the feet hold (+8°, -8° and +15° walked); at μ 0.1 they slide
+  (hundreds of mm summed over the stances on the patch) and +15° falls; at μ 0.05, +8° falls.
+  Drawn from their own random stream, so adding them changed no other episode. ``train``
+  has none by default: no contender was searched or trained on a patch before this cell
+  existed (searches and learners may ask for them: ``patch``, ``draw_episode``).
 
 Every course is ``COURSE_STEPS`` steps long (about 1.4 m), enough to walk a two-segment ridge.
 
@@ -38,7 +47,8 @@ from ..terrain import MIN_START_M, Terrain
 from .suites import EpisodeSpec
 
 __all__ = ["FAMILIES", "T_BANDS_S", "PAYLOAD_BANDS_KG", "FRICTION", "ROLE_SEEDS", "COURSE_STEPS",
-           "CHANGE", "cells", "stratified_suite", "cell_of", "draw_episode"]
+           "CHANGE", "PATCH", "PATCH_FRICTION", "cells", "stratified_suite", "cell_of",
+           "draw_episode"]
 
 FAMILIES = ("flat", "up", "down", "ridge", "valley", "multi", "steep")
 T_BANDS_S = {"T1.0-1.6": (1.0, 1.6), "T1.6-2.3": (1.6, 2.3), "T2.3-3.0": (2.3, 3.0)}
@@ -46,15 +56,18 @@ PAYLOAD_BANDS_KG = {"0-1kg": (0.0, 1.0), "2.5-5kg": (2.5, 5.0)}
 FRICTION = (0.8, 1.2)
 COURSE_STEPS = 14
 CHANGE = "change"  # the cell of the within-episode-change courses
+PATCH = "patch"  # the cell of the friction-patch courses
+PATCH_FRICTION = (0.1, 0.3)  # the patch's friction coefficient: from holding to sliding
 ROLE_SEEDS = {"train": 51_000, "val": 52_000, "heldout": 53_000}
-# episodes per cell and change courses per role (heldout: 42 x 5 + 30 = 240 distinct episodes)
-DEFAULT_SIZES = {"train": (1, 6), "val": (3, 12), "heldout": (5, 30)}
+# episodes per cell, change courses and patch courses per role
+# (heldout: 42 x 5 + 30 + 30 = 270 distinct episodes)
+DEFAULT_SIZES = {"train": (1, 6, 0), "val": (3, 12, 12), "heldout": (5, 30, 30)}
 
 
 def cells() -> list[str]:
-    """Every cell's name, ``family|T band|payload band``, then ``change``."""
+    """Every cell's name, ``family|T band|payload band``, then ``change`` and ``patch``."""
     return [f"{f}|{t}|{p}" for f in FAMILIES for t in T_BANDS_S for p in PAYLOAD_BANDS_KG] + \
-        [CHANGE]
+        [CHANGE, PATCH]
 
 
 def cell_of(record: dict) -> str:
@@ -105,8 +118,9 @@ def _change_terrain(rng: np.random.Generator) -> Terrain:
 
 
 def stratified_suite(role: str, per_cell: int | None = None, change: int | None = None,
-                     generation: int = 0) -> list[EpisodeSpec]:
-    """The episodes of a role: ``per_cell`` per cell and ``change`` change courses.
+                     generation: int = 0, patch: int | None = None) -> list[EpisodeSpec]:
+    """The episodes of a role: ``per_cell`` per cell, ``change`` change courses and ``patch``
+    friction-patch courses (those last from a random stream of their own).
 
     Defaults: ``DEFAULT_SIZES``. ``generation`` gives ``train`` a fresh draw (searches use one
     per generation); ``val`` and ``heldout`` accept only 0.
@@ -115,23 +129,31 @@ def stratified_suite(role: str, per_cell: int | None = None, change: int | None 
         raise ValueError(f"unknown role {role!r}: one of {', '.join(ROLE_SEEDS)}")
     if generation and role != "train":
         raise ValueError(f"role {role!r} is fixed: only 'train' draws anew per generation")
-    n_cell, n_change = DEFAULT_SIZES[role]
+    n_cell, n_change, n_patch = DEFAULT_SIZES[role]
     n_cell = n_cell if per_cell is None else per_cell
     n_change = n_change if change is None else change
-    if n_cell < 0 or n_change < 0 or n_cell + n_change == 0:
-        raise ValueError(f"per_cell = {per_cell}, change = {change}: need some episodes")
+    n_patch = n_patch if patch is None else patch
+    if min(n_cell, n_change, n_patch) < 0 or n_cell + n_change + n_patch == 0:
+        raise ValueError(f"per_cell = {per_cell}, change = {change}, patch = {patch}: "
+                         "need some episodes, none negative")
     rng = np.random.default_rng([ROLE_SEEDS[role], generation])
-    grid = [c for c in cells() if c != CHANGE]
+    rng_patch = np.random.default_rng([ROLE_SEEDS[role], generation, 1])
+    grid = [c for c in cells() if c not in (CHANGE, PATCH)]
     return [_draw(c, rng) for c in grid for _ in range(n_cell)] + \
-        [_draw(CHANGE, rng) for _ in range(n_change)]
+        [_draw(CHANGE, rng) for _ in range(n_change)] + \
+        [_draw(PATCH, rng_patch) for _ in range(n_patch)]
 
 
-def draw_episode(rng: np.random.Generator, change_fraction: float = 0.125) -> EpisodeSpec:
+def draw_episode(rng: np.random.Generator, change_fraction: float = 0.125,
+                 patch_fraction: float = 0.0) -> EpisodeSpec:
     """One episode of a random cell, drawn as the suites draw theirs: what learners sample
-    (``suite_env.StratifiedTrainEnv``). ``change_fraction`` of them are change courses."""
+    (``suite_env.StratifiedTrainEnv``). ``change_fraction`` of them are change courses and
+    ``patch_fraction`` friction-patch courses (0, the default, draws no number for them)."""
+    if patch_fraction > 0 and rng.random() < patch_fraction:
+        return _draw(PATCH, rng)
     if rng.random() < change_fraction:
         return _draw(CHANGE, rng)
-    grid = [c for c in cells() if c != CHANGE]
+    grid = [c for c in cells() if c not in (CHANGE, PATCH)]
     return _draw(grid[int(rng.integers(len(grid)))], rng)
 
 
@@ -142,6 +164,13 @@ def _draw(cell: str, rng: np.random.Generator) -> EpisodeSpec:
                 "payload_add_kg": _u(rng, 2.5, 5.0),
                 "payload_add_step": float(rng.integers(3, 9))}
         return _spec(_change_terrain(rng), cond, rng, CHANGE)
+    if cell == PATCH:
+        x0 = _u(rng, 0.3, 0.7)
+        cond = {"step_period_s": _u(rng, 1.0, 3.0), "payload_kg": _u(rng, 0.0, 1.0),
+                "friction": _u(rng, *FRICTION), "course_steps": COURSE_STEPS,
+                "patch_friction": _u(rng, *PATCH_FRICTION), "patch_start_m": x0,
+                "patch_length_m": _u(rng, 0.3, 0.6)}
+        return _spec(_change_terrain(rng), cond, rng, PATCH)
     family, t_name, p_name = cell.split("|")
     cond = {"step_period_s": _u(rng, *T_BANDS_S[t_name]),
             "payload_kg": _u(rng, *PAYLOAD_BANDS_KG[p_name]),

@@ -59,14 +59,15 @@ class StratifiedTrainEnv(gym.Wrapper):
     ``course_steps=stratified.COURSE_STEPS``. Named in a config's ``env_wrapper`` (rl-zoo's
     key), ``train.py`` applies it to the training envs only."""
 
-    def __init__(self, env: gym.Env, change_fraction: float = 0.125) -> None:
+    def __init__(self, env: gym.Env, change_fraction: float = 0.125,
+                 patch_fraction: float = 0.0) -> None:
         super().__init__(env)
         from .stratified import COURSE_STEPS
 
         if env.unwrapped.course_steps != COURSE_STEPS:
             raise ValueError(f"StratifiedTrainEnv: make the env with course_steps="
                              f"{COURSE_STEPS}, not {env.unwrapped.course_steps}")
-        self.change_fraction = change_fraction
+        self.change_fraction, self.patch_fraction = change_fraction, patch_fraction
         self._rng = None
 
     def reset(self, *, seed=None, options=None):
@@ -76,7 +77,7 @@ class StratifiedTrainEnv(gym.Wrapper):
 
         if seed is not None or self._rng is None:
             self._rng = np.random.default_rng(seed)
-        spec = draw_episode(self._rng, self.change_fraction)
+        spec = draw_episode(self._rng, self.change_fraction, self.patch_fraction)
         cond = {k: v for k, v in spec.conditions.items() if k != "course_steps"}
         obs, info = self.env.reset(seed=int(self._rng.integers(2**31)),
                                    options={"terrain": spec.terrain, "conditions": cond})
