@@ -56,6 +56,7 @@ from agents.ppo import (
     restore_evaluations,
     rollout_steps,
     success_first_eval_callback,
+    time_shares_callback,
 )
 from biped_slope_env.benchmark.suite_env import suite_course_steps
 from biped_slope_env.benchmark.suites import STRATIFIED, suite
@@ -237,6 +238,8 @@ def _train(args, argv, run: dict) -> int:
     callbacks = [atomic_checkpoint_callback(per_env(args.checkpoint_freq),
                                             str(out / "checkpoints"), name_prefix="ppo",
                                             save_vecnormalize=True), eval_cb]
+    shares_cb = time_shares_callback(eval_cb)
+    callbacks.append(shares_cb)
     if not bar and not args.no_progress:  # a log file, CI, nohup: a line every so often
         callbacks.append(progress_log_callback(args.log_every_s, eval_cb,
                                                model.num_timesteps + to_run))
@@ -275,15 +278,19 @@ def _train(args, argv, run: dict) -> int:
         wall = time.time() - t0
         summary = {"timesteps": int(model.num_timesteps), "wall_s": wall,
                    "fps": (model.num_timesteps - steps0) / max(wall, 1e-9),
-                   "interrupted": interrupted, "n_envs": n_envs}
+                   "interrupted": interrupted, "n_envs": n_envs,
+                   "time_shares": shares_cb.shares()}
         atomic_write_text(out / "summary.json", json.dumps(summary, indent=2))
         try:
             venv.close()
             eval_env.close()
         except (EOFError, BrokenPipeError, ConnectionError, OSError):
             pass  # workers already gone after a Ctrl-C: nothing left to save there
+    sh = summary["time_shares"]
     print(f"saved {out / 'model.zip'} at {model.num_timesteps} steps "
-          f"({summary['fps']:.0f} steps/s)")
+          f"({summary['fps']:.0f} steps/s; beside the environments' {sh['env_s']:.0f} s, "
+          f"PPO's updates took {100 * sh['ppo_share_of_env']:.0f}% and evaluations "
+          f"{100 * sh['eval_share_of_env']:.0f}%)")
     return 130 if interrupted else 0
 
 

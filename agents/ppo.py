@@ -15,6 +15,7 @@ import copy
 import json
 import pathlib
 import re
+import time
 
 import numpy as np
 import yaml
@@ -263,6 +264,7 @@ def success_first_eval_callback(eval_env, n_eval_episodes: int, eval_freq: int, 
             super().__init__(eval_env, n_eval_episodes=n_eval_episodes, eval_freq=eval_freq,
                              log_path=log_path, best_model_save_path=None, deterministic=True)
             self.best_key = (-np.inf, -np.inf)
+            self.eval_s = 0.0  # wall time spent in evaluations [s]
 
         def selection_keys(self) -> list[tuple[float, float]]:
             succ = self.evaluations_successes or [[0.0]] * len(self.evaluations_results)
@@ -274,8 +276,10 @@ def success_first_eval_callback(eval_env, n_eval_episodes: int, eval_freq: int, 
             if due and self.eval_env.has_attr("rewind"):
                 self.eval_env.env_method("rewind")
             n = len(self.evaluations_results)
+            t0 = time.perf_counter()
             cont = super()._on_step()
             if len(self.evaluations_results) > n:
+                self.eval_s += time.perf_counter() - t0
                 key = self.selection_keys()[-1]
                 self.logger.record("eval/selection_success", key[0])
                 if key > self.best_key:
@@ -284,6 +288,41 @@ def success_first_eval_callback(eval_env, n_eval_episodes: int, eval_freq: int, 
             return cont
 
     return SuccessFirstEval()
+
+
+def time_shares_callback(eval_cb):
+    """Where training's wall time goes: collecting rollouts (the environments, with the
+    policy's forward passes), evaluating (``eval_cb``), and PPO's own work between rollouts
+    (the gradient updates and logging). ``shares()`` gives the totals in seconds and PPO's and
+    the evaluations' time as fractions of the environments' (issue 15: keep PPO's under 20%)."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class TimeShares(BaseCallback):
+        def __init__(self) -> None:
+            super().__init__()
+            self.rollout_s = self.update_s = 0.0
+            self._t_start = self._t_end = None
+
+        def _on_rollout_start(self) -> None:
+            now = time.perf_counter()
+            if self._t_end is not None:
+                self.update_s += now - self._t_end
+            self._t_start = now
+
+        def _on_rollout_end(self) -> None:
+            self._t_end = time.perf_counter()
+            self.rollout_s += self._t_end - self._t_start
+
+        def _on_step(self) -> bool:
+            return True
+
+        def shares(self) -> dict:
+            env_s = max(self.rollout_s - eval_cb.eval_s, 1e-9)
+            return dict(env_s=env_s, eval_s=eval_cb.eval_s, ppo_update_s=self.update_s,
+                        ppo_share_of_env=self.update_s / env_s,
+                        eval_share_of_env=eval_cb.eval_s / env_s)
+
+    return TimeShares()
 
 
 def progress_log_callback(every_s: float, eval_cb, total: int):
