@@ -34,6 +34,14 @@ headroom is a lower bound too. Written to ``--out``: ``search.json`` (every roun
 so that an interrupted run resumes after the last finished round, and a cell added later is
 searched alone), ``oracle.json`` (the picks,
 heldout per cell) and ``headroom.md`` (the table).
+
+    python -m agents.oracle --compare results/heldout/episodes.json --out results/oracle
+
+compares the oracle already in ``--out`` with every policy of an ``evaluate.py`` run on the
+same heldout episodes (joined by cell and seed): its success with the stratified interval, the
+paired difference to each policy overall and on the change and patch courses, and for each
+policy the share of the oracle's headroom over the single constant it recovers
+(``compare.md``).
 """
 
 from __future__ import annotations
@@ -166,7 +174,9 @@ def main(argv=None) -> int:
                     help="a search's progress file: each generation's best joins the pool")
     ap.add_argument("--knots", action="append", default=[],
                     help="a one-input schedule JSON: each knot's gains join the pool")
-    ap.add_argument("--single", required=True,
+    ap.add_argument("--compare", metavar="EPISODES_JSON", default=None,
+                    help="compare the oracle in --out with an evaluate.py run; no search")
+    ap.add_argument("--single", default=None,
                     help="the single constant (JSON) to compare with, chosen on val beforehand")
     ap.add_argument("--round1", type=int, default=3, help="episodes per candidate, round 1")
     ap.add_argument("--round2", type=int, default=8, help="episodes per candidate, round 2")
@@ -178,6 +188,10 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="results/oracle")
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args(argv)
+    if args.compare:
+        return compare_main(args.compare, pathlib.Path(args.out))
+    if args.single is None:
+        ap.error("--single is required for a search")
     from tqdm import tqdm
 
     from agents.constant import ConstantPolicy
@@ -230,6 +244,61 @@ def main(argv=None) -> int:
     atomic_write_text(outdir / "headroom.md", headroom_markdown(result))
     print(f"oracle {oracle_ok.mean():.3f} vs single constant ({args.single}) "
           f"{single_ok.mean():.3f} on heldout; wrote {outdir}/oracle.json, headroom.md")
+    return 0
+
+
+def compare(oracle: dict, episodes: list[dict]) -> dict:
+    """The oracle against each evaluated policy on the same heldout episodes."""
+    from biped_slope_env.benchmark.stats import paired_bootstrap_ci, stratified_bootstrap_ci
+
+    recs = oracle["heldout_records"]
+    key = [(r["cell"], r["seed"]) for r in recs]
+    cells = [r["cell"] for r in recs]
+    orc = np.array([r["oracle"] for r in recs], dtype=float)
+    single = np.array([r["single"] for r in recs], dtype=float)
+    head = orc.mean() - single.mean()
+    out = dict(oracle=stratified_bootstrap_ci(orc, cells), single=float(single.mean()),
+               headroom=float(head), policies={})
+    for name in dict.fromkeys(e["policy"] for e in episodes):
+        mine = {(e["cell"], e["seed"]): float(e["success"]) for e in episodes
+                if e["policy"] == name and e.get("cell")}
+        if set(mine) != set(key):
+            raise ValueError(f"{name}: its episodes are not the oracle's heldout episodes")
+        v = np.array([mine[k] for k in key])
+        row = dict(success=float(v.mean()), diff=paired_bootstrap_ci(v, orc, cells),
+                   headroom_recovered=float((v.mean() - single.mean()) / head)
+                   if head > 0 else float("nan"))
+        for c in ("change", "patch"):
+            m = np.array([k[0] == c for k in key])
+            if m.any():
+                row[c] = [int(v[m].sum()), int(orc[m].sum()), int(m.sum())]
+        out["policies"][name] = row
+    return out
+
+
+def compare_markdown(cmp: dict) -> str:
+    m, lo, hi = cmp["oracle"]
+    lines = [f"Per-cell oracle on heldout: {m:.3f} [{lo:.3f}, {hi:.3f}] (stratified bootstrap); "
+             f"the single constant {cmp['single']:.3f}; headroom {cmp['headroom']:+.3f}.", "",
+             "| policy | success | minus the oracle [95% CI] | headroom recovered | "
+             "change courses (policy / oracle) | patch courses (policy / oracle) |",
+             "|---|---:|---:|---:|---:|---:|"]
+    for name, r in cmp["policies"].items():
+        d, a, b = r["diff"]
+        ch = "{}/{} of {}".format(*r["change"]) if "change" in r else ""
+        pa = "{}/{} of {}".format(*r["patch"]) if "patch" in r else ""
+        lines.append(f"| {name} | {r['success']:.3f} | {d:+.3f} [{a:+.3f}, {b:+.3f}] | "
+                     f"{100 * r['headroom_recovered']:.0f}% | {ch} | {pa} |")
+    return "\n".join(lines) + "\n"
+
+
+def compare_main(episodes_file: str, outdir: pathlib.Path) -> int:
+    oracle = json.loads((outdir / "oracle.json").read_text())
+    cmp = compare(oracle, json.loads(pathlib.Path(episodes_file).read_text()))
+    text = compare_markdown(cmp)
+    atomic_write_text(outdir / "compare.md", text)
+    atomic_write_text(outdir / "compare.json", json.dumps(cmp, indent=2))
+    print(text)
     return 0
 
 

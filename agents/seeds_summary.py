@@ -1,9 +1,11 @@
 """Training seeds summarised with rliable: IQM of heldout success and probability of improvement.
 
-    python -m agents.seeds_summary results/heldout/episodes.json --learned "ppo:" \\
-        --out results/heldout/seeds.md
+    python -m agents.seeds_summary results/heldout/episodes.json [more episodes.json ...] \\
+        --learned "ppo:" --out results/heldout/seeds.md
 
-One ``evaluate.py`` run on a stratified suite holds every policy's episodes. Policies whose
+``evaluate.py`` runs on one stratified suite hold the policies' episodes (several files are
+read as one: seeds evaluated later join the contenders' run; a policy name may appear in one
+file only). Policies whose
 name contains ``--learned`` are the training seeds of one configuration (runs); every other
 policy is a contender with one run. A run's score on a task is its success rate in a cell
 (the tasks are the suite's cells). rliable (Agarwal et al. 2021) gives:
@@ -74,12 +76,20 @@ def markdown(summary: dict) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("episodes", help="an evaluate.py episodes.json on a stratified suite")
+    ap.add_argument("episodes", nargs="+",
+                    help="evaluate.py episodes.json files on one stratified suite")
     ap.add_argument("--learned", default="ppo:", help="what the learned runs' names contain")
     ap.add_argument("--suite", default=None, help="only this set's episodes (default: all)")
     ap.add_argument("--out", default=None, help="Markdown (and .json beside it) to write")
     args = ap.parse_args(argv)
-    scores, _ = score_matrices(json.loads(pathlib.Path(args.episodes).read_text()), args.suite)
+    episodes, owner = [], {}
+    for f in args.episodes:
+        eps = json.loads(pathlib.Path(f).read_text())
+        for name in {e["policy"] for e in eps}:
+            if owner.setdefault(name, f) != f:
+                raise SystemExit(f"error: policy {name!r} is in both {owner[name]} and {f}")
+        episodes += eps
+    scores, _ = score_matrices(episodes, args.suite)
     summary = summarise(scores, args.learned)
     text = markdown(summary)
     print(text)

@@ -74,3 +74,26 @@ def test_cell_table_sums_each_stratum_and_keeps_the_change_courses_apart():
     for line in ("| a | 3/5 |", "| b | 0/1 |", "| x | 1/3 |", "| y | 2/3 |", "| p | 3/6 |",
                  "| change | 1/4 |", "| a|y|p | 2/3 |"):
         assert line in text, line
+
+
+def test_oracle_comparison_joins_episodes_and_measures_the_headroom_recovered():
+    """A known case: 8 episodes in two cells; the oracle wins 6, the single constant 2, so the
+    headroom is 0.5; a policy winning 4 recovers half of it, and one on the change cell is
+    counted there."""
+    from agents.oracle import compare
+
+    cells = ["a"] * 4 + ["change"] * 4
+    oracle = [1, 1, 1, 1, 1, 1, 0, 0]
+    single = [1, 1, 0, 0, 0, 0, 0, 0]
+    policy = [1, 1, 1, 0, 1, 0, 0, 0]
+    recs = [dict(cell=c, seed=i, oracle=bool(o), single=bool(s))
+            for i, (c, o, s) in enumerate(zip(cells, oracle, single, strict=True))]
+    episodes = [dict(policy="p", cell=c, seed=i, success=bool(v))
+                for i, (c, v) in enumerate(zip(cells, policy, strict=True))][::-1]  # any order
+    out = compare({"heldout_records": recs}, episodes)
+    assert out["headroom"] == 0.5 and out["single"] == 0.25
+    row = out["policies"]["p"]
+    assert row["success"] == 0.5 and row["headroom_recovered"] == 0.5
+    assert row["diff"][0] == -0.25 and row["change"] == [1, 2, 4]
+    with pytest.raises(ValueError, match="not the oracle's heldout episodes"):
+        compare({"heldout_records": recs}, episodes[1:])
