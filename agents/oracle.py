@@ -318,7 +318,8 @@ def headroom_markdown(result: dict) -> str:
              "| cell | oracle's pick | its round-2 successes | oracle | single constant | "
              "headroom |", "|---|---|---:|---:|---:|---:|"]
     for c, t in result["cells"].items():
-        lines.append(f"| {c} | {t['pick']} | {t['round2']} | {t['oracle']}/{t['n']} | "
+        lines.append(f"| {c.replace('|', chr(92) + '|')} | {t['pick']} | {t['round2']} | "
+                     f"{t['oracle']}/{t['n']} | "
                      f"{t['single']}/{t['n']} | {t['oracle'] - t['single']:+d} |")
     return "\n".join(lines) + "\n"
 

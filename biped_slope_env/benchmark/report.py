@@ -143,8 +143,8 @@ def cell_table(rows: list[dict]) -> str:
         out += [f"Per cell on {set_name} (successes / episodes):", "",
                 "| cell | " + " | ".join(r["policy"] for r in group) + " |",
                 "|---|" + "---:|" * len(group)]
-        for c in names:
-            out.append(f"| {c} | " + " | ".join(
+        for c in names:  # a cell's name holds "|": escaped, or Markdown splits the column
+            out.append(f"| {c.replace('|', chr(92) + '|')} | " + " | ".join(
                 "{}/{}".format(*r["cells"].get(c, [0, 0])) for r in group) + " |")
         out.append("")
     return "\n".join(out)
