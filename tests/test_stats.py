@@ -72,7 +72,7 @@ def test_cell_table_sums_each_stratum_and_keeps_the_change_courses_apart():
     cells = {"a|x|p": [1, 2], "a|y|p": [2, 3], "b|x|p": [0, 1], "change": [1, 4]}
     text = cell_table([{"slope_set": "heldout", "policy": "P", "cells": cells}])
     for line in ("| a | 3/5 |", "| b | 0/1 |", "| x | 1/3 |", "| y | 2/3 |", "| p | 3/6 |",
-                 "| change | 1/4 |", "| a|y|p | 2/3 |"):
+                 "| change | 1/4 |", r"| a\|y\|p | 2/3 |"):  # escaped: one Markdown column
         assert line in text, line
 
 
