@@ -97,3 +97,27 @@ def test_oracle_comparison_joins_episodes_and_measures_the_headroom_recovered():
     assert row["diff"][0] == -0.25 and row["change"] == [1, 2, 4]
     with pytest.raises(ValueError, match="not the oracle's heldout episodes"):
         compare({"heldout_records": recs}, episodes[1:])
+
+
+def test_goal_check_on_a_known_case():
+    """Two cells of 5 episodes and 5 change courses: the policy wins every 'a' episode that a
+    contender loses, loses cell 'b' 0/5 against 5/5, and beats the oracle on the change
+    courses 4/5 to 0/5."""
+    from agents.goals import check
+
+    cells = ["a"] * 5 + ["b"] * 5 + ["change"] * 5
+    pol = [1, 1, 1, 1, 1] + [0] * 5 + [1, 1, 1, 1, 0]
+    con = [0, 0, 0, 0, 0] + [1] * 5 + [0] * 5
+    orc = [1] * 5 + [1] * 5 + [0] * 5
+    single = [0] * 15
+    recs = [dict(cell=c, seed=i, oracle=bool(o), single=bool(s))
+            for i, (c, o, s) in enumerate(zip(cells, orc, single, strict=True))]
+    eps = [dict(policy=n, cell=c, seed=i, success=bool(v))
+           for n, vals in (("P", pol), ("C", con), ("ppo:other", pol))
+           for i, (c, v) in enumerate(zip(cells, vals, strict=True))]
+    r = check(eps, "P", {"heldout_records": recs})
+    assert set(r["contenders"]) == {"C"}  # the other learned run is not a contender
+    assert r["contenders"]["C"]["diff"][0] == pytest.approx(4 / 15)
+    assert [x["cell"] for x in r["cell_losses"]["C"]] == ["b"]
+    assert r["headroom"]["recovered"] == pytest.approx((9 / 15) / (10 / 15))
+    assert r["changing_vs_oracle"]["policy"] == 4 and r["changing_vs_oracle"]["diff"][1] > 0

@@ -1,0 +1,134 @@
+"""Issue 15's four goals, checked for one policy on heldout.
+
+    python -m agents.goals results/heldout/episodes.json [more episodes.json ...] \\
+        --policy ppo:ppo/best_model --oracle results/oracle/oracle.json
+
+The policy under test (its name in the episodes files) against every other policy in them
+(the contenders) and the per-cell oracle (``agents/oracle.py``), on the same episodes:
+
+1. **beats each contender**: the paired success difference with its bootstrap 95% interval
+   (within cells); met when the interval excludes zero from above;
+2. **loses in no cell by more than its interval**: for each contender, the cells where the
+   paired interval of the difference, resampled within that cell, lies wholly below zero;
+3. **recovers at least half the headroom** between the single constant and the oracle:
+   (policy - single) / (oracle - single);
+4. **beats the oracle on the change courses** (cells ``change`` and ``patch``): the paired
+   difference within those cells, with its interval.
+
+Every number is descriptive of one heldout run; the claims the README makes follow
+``docs/statistics.md`` (one primary comparison per contender, the rest Holm-corrected).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import sys
+
+import numpy as np
+
+from biped_slope_env.fileio import atomic_write_text
+
+CHANGING = ("change", "patch")  # the cells whose ground, load or friction change mid-course
+
+
+def _by_key(episodes: list[dict], name: str) -> dict:
+    return {(e["cell"], e["seed"]): float(e["success"]) for e in episodes
+            if e["policy"] == name and e.get("cell")}
+
+
+def check(episodes: list[dict], policy: str, oracle: dict, learned: str = "ppo:") -> dict:
+    """The four goals for ``policy``; ``oracle`` is ``agents/oracle.py``'s ``oracle.json``.
+    Policies whose names contain ``learned`` (other training seeds) are not contenders."""
+    from biped_slope_env.benchmark.stats import paired_bootstrap_ci
+
+    recs = oracle["heldout_records"]
+    keys = [(r["cell"], r["seed"]) for r in recs]
+    cells = np.array([k[0] for k in keys])
+    mine = _by_key(episodes, policy)
+    if set(mine) != set(keys):
+        raise ValueError(f"{policy!r}: its episodes are not the oracle's heldout episodes")
+    a = np.array([mine[k] for k in keys])
+    orc = np.array([r["oracle"] for r in recs], dtype=float)
+    single = np.array([r["single"] for r in recs], dtype=float)
+    out = dict(policy=policy, success=float(a.mean()), contenders={}, cell_losses={})
+    for name in dict.fromkeys(e["policy"] for e in episodes):
+        if name == policy or learned in name:
+            continue
+        theirs = _by_key(episodes, name)
+        b = np.array([theirs[k] for k in keys])
+        d = paired_bootstrap_ci(a, b, cells)
+        out["contenders"][name] = dict(success=float(b.mean()), diff=d, beaten=d[1] > 0)
+        losses = []
+        for c in dict.fromkeys(cells):
+            m = cells == c
+            dc = paired_bootstrap_ci(a[m], b[m], n_boot=2000)
+            if dc[2] < 0:
+                losses.append(dict(cell=str(c), diff=dc, policy=int(a[m].sum()),
+                                   contender=int(b[m].sum()), n=int(m.sum())))
+        out["cell_losses"][name] = losses
+    head = orc.mean() - single.mean()
+    out["headroom"] = dict(oracle=float(orc.mean()), single=float(single.mean()),
+                           recovered=float((a.mean() - single.mean()) / head)
+                           if head > 0 else float("nan"))
+    m = np.isin(cells, CHANGING)
+    out["changing_vs_oracle"] = dict(policy=int(a[m].sum()), oracle=int(orc[m].sum()),
+                                     n=int(m.sum()),
+                                     diff=paired_bootstrap_ci(a[m], orc[m], cells[m]))
+    return out
+
+
+def markdown(r: dict) -> str:
+    def ci(d):
+        return f"{d[0]:+.3f} [{d[1]:+.3f}, {d[2]:+.3f}]"
+
+    lines = [f"Goals of issue 15 for {r['policy']} (heldout success {r['success']:.3f}):", "",
+             "1. Beats each contender (paired difference, 95% interval within cells):", ""]
+    for name, c in r["contenders"].items():
+        lines.append(f"   - {name} ({c['success']:.3f}): {ci(c['diff'])}: "
+                     f"{'met' if c['beaten'] else 'not met'}")
+    lines += ["", "2. Cells lost by more than the interval (paired, within the cell):", ""]
+    for name, losses in r["cell_losses"].items():
+        text = ", ".join(f"{x['cell']} {x['policy']}/{x['n']} vs {x['contender']}/{x['n']}"
+                         for x in losses) or "none"
+        lines.append(f"   - against {name}: {text}")
+    h = r["headroom"]
+    lines += ["", f"3. Headroom recovered: {100 * h['recovered']:.0f}% (oracle {h['oracle']:.3f}, "
+              f"single constant {h['single']:.3f}; the goal is 50%)", ""]
+    c = r["changing_vs_oracle"]
+    lines.append(f"4. On the change and patch courses: {c['policy']}/{c['n']} against the "
+                 f"oracle's {c['oracle']}/{c['n']}, difference {ci(c['diff'])}: "
+                 f"{'met' if c['diff'][1] > 0 else 'not met'}")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("episodes", nargs="+", help="evaluate.py episodes.json files on heldout")
+    ap.add_argument("--policy", required=True, help="the policy under test (its name there)")
+    ap.add_argument("--oracle", default="results/oracle/oracle.json")
+    ap.add_argument("--learned", default="ppo:",
+                    help="names containing this are other learned runs, not contenders")
+    ap.add_argument("--out", default=None, help="Markdown to write (and .json beside it)")
+    args = ap.parse_args(argv)
+    episodes = []
+    for f in args.episodes:
+        episodes += json.loads(pathlib.Path(f).read_text())
+    names = {e["policy"] for e in episodes}
+    if args.policy not in names:
+        raise SystemExit(f"error: no policy {args.policy!r}; there are: {', '.join(sorted(names))}")
+    r = check(episodes, args.policy, json.loads(pathlib.Path(args.oracle).read_text()),
+              args.learned)
+    text = markdown(r)
+    print(text)
+    if args.out:
+        out = pathlib.Path(args.out)
+        atomic_write_text(out, text)
+        atomic_write_text(out.with_suffix(".json"), json.dumps(r, indent=2, default=float))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
