@@ -114,8 +114,9 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=None, help="Markdown to write (and .json beside it)")
     args = ap.parse_args(argv)
     episodes = []
-    for f in args.episodes:
-        episodes += json.loads(pathlib.Path(f).read_text())
+    for f in args.episodes:  # the heldout episodes only (a file may hold val's too)
+        episodes += [e for e in json.loads(pathlib.Path(f).read_text())
+                     if e.get("slope_set") == "heldout"]
     names = {e["policy"] for e in episodes}
     if args.policy not in names:
         raise SystemExit(f"error: no policy {args.policy!r}; there are: {', '.join(sorted(names))}")
