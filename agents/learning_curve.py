@@ -86,7 +86,7 @@ def main(argv=None) -> int:
     axes[2].grid(alpha=0.3)
     if len(runs) > 1:
         axes[1].legend(fontsize=8)
-    fig.suptitle(f"PPO learning curves: {', '.join(map(str, runs))}")
+    fig.suptitle("PPO learning curves: " + ", ".join(r.name for r in runs))
     fig.tight_layout()
     out = pathlib.Path(args.out or runs[0] / "learning_curve.png")
     save_figure(fig, out, dpi=110)
