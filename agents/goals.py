@@ -33,31 +33,23 @@ from biped_slope_env.fileio import atomic_write_text
 CHANGING = ("change", "patch")  # the cells whose ground, load or friction change mid-course
 
 
-def _by_key(episodes: list[dict], name: str) -> dict:
-    return {(e["cell"], e["seed"]): float(e["success"]) for e in episodes
-            if e["policy"] == name and e.get("cell")}
-
-
 def check(episodes: list[dict], policy: str, oracle: dict, learned: str = "ppo:") -> dict:
     """The four goals for ``policy``; ``oracle`` is ``agents/oracle.py``'s ``oracle.json``.
     Policies whose names contain ``learned`` (other training seeds) are not contenders."""
+    from agents.oracle import aligned, recovered
     from biped_slope_env.benchmark.stats import paired_bootstrap_ci
 
     recs = oracle["heldout_records"]
     keys = [(r["cell"], r["seed"]) for r in recs]
     cells = np.array([k[0] for k in keys])
-    mine = _by_key(episodes, policy)
-    if set(mine) != set(keys):
-        raise ValueError(f"{policy!r}: its episodes are not the oracle's heldout episodes")
-    a = np.array([mine[k] for k in keys])
+    a = aligned(episodes, policy, keys)
     orc = np.array([r["oracle"] for r in recs], dtype=float)
     single = np.array([r["single"] for r in recs], dtype=float)
     out = dict(policy=policy, success=float(a.mean()), contenders={}, cell_losses={})
     for name in dict.fromkeys(e["policy"] for e in episodes):
         if name == policy or learned in name:
             continue
-        theirs = _by_key(episodes, name)
-        b = np.array([theirs[k] for k in keys])
+        b = aligned(episodes, name, keys)
         d = paired_bootstrap_ci(a, b, cells)
         out["contenders"][name] = dict(success=float(b.mean()), diff=d, beaten=d[1] > 0)
         losses = []
@@ -68,10 +60,8 @@ def check(episodes: list[dict], policy: str, oracle: dict, learned: str = "ppo:"
                 losses.append(dict(cell=str(c), diff=dc, policy=int(a[m].sum()),
                                    contender=int(b[m].sum()), n=int(m.sum())))
         out["cell_losses"][name] = losses
-    head = orc.mean() - single.mean()
     out["headroom"] = dict(oracle=float(orc.mean()), single=float(single.mean()),
-                           recovered=float((a.mean() - single.mean()) / head)
-                           if head > 0 else float("nan"))
+                           recovered=recovered(a, single, orc))
     m = np.isin(cells, CHANGING)
     out["changing_vs_oracle"] = dict(policy=int(a[m].sum()), oracle=int(orc[m].sum()),
                                      n=int(m.sum()),

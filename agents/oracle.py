@@ -247,6 +247,22 @@ def main(argv=None) -> int:
     return 0
 
 
+def aligned(episodes: list[dict], name: str, keys: list[tuple]) -> np.ndarray:
+    """``name``'s successes (1/0) on the oracle's heldout episodes, in the order of ``keys``
+    ((cell, seed) pairs); a ``ValueError`` unless it walked exactly those episodes."""
+    mine = {(e["cell"], e["seed"]): float(e["success"]) for e in episodes
+            if e["policy"] == name and e.get("cell")}
+    if set(mine) != set(keys):
+        raise ValueError(f"{name}: its episodes are not the oracle's heldout episodes")
+    return np.array([mine[k] for k in keys])
+
+
+def recovered(v: np.ndarray, single: np.ndarray, oracle: np.ndarray) -> float:
+    """The share of the oracle's headroom over the single constant that ``v`` recovers."""
+    head = oracle.mean() - single.mean()
+    return float((v.mean() - single.mean()) / head) if head > 0 else float("nan")
+
+
 def compare(oracle: dict, episodes: list[dict]) -> dict:
     """The oracle against each evaluated policy on the same heldout episodes."""
     from biped_slope_env.benchmark.stats import paired_bootstrap_ci, stratified_bootstrap_ci
@@ -260,14 +276,9 @@ def compare(oracle: dict, episodes: list[dict]) -> dict:
     out = dict(oracle=stratified_bootstrap_ci(orc, cells), single=float(single.mean()),
                headroom=float(head), policies={})
     for name in dict.fromkeys(e["policy"] for e in episodes):
-        mine = {(e["cell"], e["seed"]): float(e["success"]) for e in episodes
-                if e["policy"] == name and e.get("cell")}
-        if set(mine) != set(key):
-            raise ValueError(f"{name}: its episodes are not the oracle's heldout episodes")
-        v = np.array([mine[k] for k in key])
+        v = aligned(episodes, name, key)
         row = dict(success=float(v.mean()), diff=paired_bootstrap_ci(v, orc, cells),
-                   headroom_recovered=float((v.mean() - single.mean()) / head)
-                   if head > 0 else float("nan"))
+                   headroom_recovered=recovered(v, single, orc))
         for c in ("change", "patch"):
             m = np.array([k[0] == c for k in key])
             if m.any():

@@ -159,23 +159,25 @@ def draw_episode(rng: np.random.Generator, change_fraction: float = 0.125,
 
 def _draw(cell: str, rng: np.random.Generator) -> EpisodeSpec:
     if cell == CHANGE:
-        cond = {"step_period_s": _u(rng, 1.0, 3.0), "payload_kg": _u(rng, 0.0, 1.0),
-                "friction": _u(rng, *FRICTION), "course_steps": COURSE_STEPS,
-                "payload_add_kg": _u(rng, 2.5, 5.0),
-                "payload_add_step": float(rng.integers(3, 9))}
+        cond = _conditions(rng, (1.0, 3.0), (0.0, 1.0))
+        cond |= {"payload_add_kg": _u(rng, 2.5, 5.0),
+                 "payload_add_step": float(rng.integers(3, 9))}
         return _spec(_change_terrain(rng), cond, rng, CHANGE)
     if cell == PATCH:
         x0 = _u(rng, 0.3, 0.7)
-        cond = {"step_period_s": _u(rng, 1.0, 3.0), "payload_kg": _u(rng, 0.0, 1.0),
-                "friction": _u(rng, *FRICTION), "course_steps": COURSE_STEPS,
-                "patch_friction": _u(rng, *PATCH_FRICTION), "patch_start_m": x0,
-                "patch_length_m": _u(rng, 0.3, 0.6)}
+        cond = _conditions(rng, (1.0, 3.0), (0.0, 1.0))
+        cond |= {"patch_friction": _u(rng, *PATCH_FRICTION), "patch_start_m": x0,
+                 "patch_length_m": _u(rng, 0.3, 0.6)}
         return _spec(_change_terrain(rng), cond, rng, PATCH)
     family, t_name, p_name = cell.split("|")
-    cond = {"step_period_s": _u(rng, *T_BANDS_S[t_name]),
-            "payload_kg": _u(rng, *PAYLOAD_BANDS_KG[p_name]),
-            "friction": _u(rng, *FRICTION), "course_steps": COURSE_STEPS}
+    cond = _conditions(rng, T_BANDS_S[t_name], PAYLOAD_BANDS_KG[p_name])
     return _spec(_family_terrain(family, rng), cond, rng, cell)
+
+
+def _conditions(rng: np.random.Generator, t_s: tuple, payload_kg: tuple) -> dict:
+    """An episode's T, payload and friction, drawn in that order, on a COURSE_STEPS course."""
+    return {"step_period_s": _u(rng, *t_s), "payload_kg": _u(rng, *payload_kg),
+            "friction": _u(rng, *FRICTION), "course_steps": COURSE_STEPS}
 
 
 def _spec(terrain: Terrain, cond: dict, rng: np.random.Generator, cell: str) -> EpisodeSpec:
