@@ -97,6 +97,15 @@ Tried and rejected on the way (README, issue 13's note):
 - pulling the COG back once the roll begins: too late;
 - hurrying the swing once the roll begins: it helps at gentle slopes, but at -15° the roll
   starts with the swing.
+- (for the ridges after an uphill, README "Still open (issue 13)", the patches in
+  ``docs/experiments/``) probing the far plane with the toe after a second straddle: the foot
+  gets there, but the edge located from the sole's two lines is 4 cm off and the COG cannot
+  be brought past the edge with the rear foot down (its reach at a 0.19 m stance);
+- sliding the straddling foot on its heel to the edge: an unloaded heel does not press its
+  sensor over the 2 N threshold, so the edge is not felt;
+- re-placing further than D/2 (0.12, 0.14 m): after the longer stance the COG is behind the
+  new support's heel; holding the rear foot down until the COG is over it breaks the
+  -9 to -15° downslopes that D/2 walks.
 
 Noisy touch sensors: the debounce
 ---------------------------------
