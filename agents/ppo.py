@@ -26,7 +26,8 @@ from biped_slope_env.workers import START_METHOD
 ENV_ID = "BipedSlope-v0"
 QUALIFIED_ID = "biped_slope_env:BipedSlope-v0"  # imports the package in worker processes
 DEFAULT_CONFIG = pathlib.Path(__file__).with_name("ppo.yml")
-_ZOO_ONLY = ("n_envs", "n_timesteps", "normalize", "env_kwargs", "policy", "env_wrapper")
+_ZOO_ONLY = ("n_envs", "n_timesteps", "normalize", "env_kwargs", "policy", "env_wrapper",
+             "privileged_critic")
 
 
 def _eval_dict(text: str, key: str) -> dict:
@@ -75,6 +76,8 @@ def load_config(path: str | pathlib.Path = DEFAULT_CONFIG, env_id: str = ENV_ID)
         "env_kwargs": dict(hp.get("env_kwargs") or {}),
         "normalize": None,
         "env_wrapper": _wrapper(hp.get("env_wrapper"), path),
+        # the critic sees the true conditions, the actor does not (agents/privileged.py)
+        "privileged_critic": bool(hp.get("privileged_critic", False)),
     }
     norm = hp.get("normalize", False)
     if isinstance(norm, str):
@@ -119,22 +122,24 @@ def rollout_steps(cfg: dict, n_envs: int) -> int:
 
 
 def make_vec_env(env_kwargs: dict, n_envs: int, seed: int, normalize: dict | None = None,
-                 training: bool = True, action_offset=None, suite=None, env_wrapper=None):
+                 training: bool = True, action_offset=None, suite=None, env_wrapper=None,
+                 privileged: bool = False):
     """Vectorized, monitored (and normalized) BipedSlope-v0 envs, each seeded ``seed + i``;
     with ``action_offset``, the policy acts as a residual around that fixed action; with
     ``suite`` (a list of ``EpisodeSpec``), every env replays those episodes in order
     (``benchmark.suite_env.SuiteEnv``), whatever the seed; ``env_wrapper`` ("module.Class",
-    a config's rl-zoo key) wraps each env first."""
+    a config's rl-zoo key) wraps each env first; ``privileged`` appends the true conditions for
+    an asymmetric critic (``agents.privileged``)."""
     from stable_baselines3.common.env_util import make_vec_env as sb3_make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
     cls = SubprocVecEnv if n_envs > 1 else DummyVecEnv
     wrap = {}
-    if action_offset is not None or suite is not None or env_wrapper is not None:
+    if action_offset is not None or suite is not None or env_wrapper is not None or privileged:
         wrap = {"wrapper_class": _wrap_env,
                 "wrapper_kwargs": {"offset": None if action_offset is None else
                                    list(action_offset), "suite": suite,
-                                   "env_wrapper": env_wrapper}}
+                                   "env_wrapper": env_wrapper, "privileged": privileged}}
     # never fork a parent that runs torch's threads (biped_slope_env.workers)
     vec_kwargs = {"start_method": START_METHOD} if n_envs > 1 else None
     venv = sb3_make_vec_env(QUALIFIED_ID, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs,
@@ -149,7 +154,14 @@ def make_vec_env(env_kwargs: dict, n_envs: int, seed: int, normalize: dict | Non
 def make_model(cfg: dict, venv, seed: int, tensorboard_log: str | None = None):
     from stable_baselines3 import PPO
 
-    return PPO(cfg["policy"], venv, seed=seed, tensorboard_log=tensorboard_log, verbose=0,
+    policy = cfg["policy"]
+    if cfg.get("privileged_critic"):
+        if policy != "MlpPolicy":
+            raise ValueError(f"privileged_critic needs policy 'MlpPolicy', not {policy!r}")
+        from agents.privileged import AsymmetricActorCriticPolicy
+
+        policy = AsymmetricActorCriticPolicy
+    return PPO(policy, venv, seed=seed, tensorboard_log=tensorboard_log, verbose=0,
                device="cpu", **cfg["hyperparams"])
 
 
@@ -181,8 +193,9 @@ def atomic_checkpoint_callback(*args, **kwargs):
     return AtomicCheckpointCallback(*args, **kwargs)
 
 
-def _wrap_env(env, offset=None, suite=None, env_wrapper=None):
-    """The config's wrapper, the suite replay (they own the resets), the action offset."""
+def _wrap_env(env, offset=None, suite=None, env_wrapper=None, privileged=False):
+    """The config's wrapper, the suite replay (they own the resets), the true conditions for
+    an asymmetric critic, the action offset."""
     if env_wrapper is not None:
         import importlib
 
@@ -192,6 +205,10 @@ def _wrap_env(env, offset=None, suite=None, env_wrapper=None):
         from biped_slope_env.benchmark.suite_env import SuiteEnv
 
         env = SuiteEnv(env, suite)
+    if privileged:
+        from agents.privileged import PrivilegedObservation
+
+        env = PrivilegedObservation(env)
     if offset is not None:
         env = offset_wrapper_class()(env, offset)
     return env

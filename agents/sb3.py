@@ -78,6 +78,10 @@ class SB3Policy:
         except Exception as e:  # noqa: BLE001  (any unpickling failure means a bad file)
             raise PolicyError(f"{model_path}: cannot be loaded as an SB3 PPO model: {e}") from None
         shape = self.model.observation_space.shape
+        # an asymmetric actor-critic (agents/privileged.py): the critic's extra inputs are the
+        # true conditions, which the benchmark never gives; its actor ignores them (zeros here)
+        self.n_pad = getattr(self.model.policy, "n_privileged", 0)
+        n_obs += self.n_pad
         if shape != (n_obs,):
             raise PolicyError(f"{model_path}: the model expects observations of shape {shape}, "
                               f"BipedSlope-v0 gives ({n_obs},): trained on another env or "
@@ -107,11 +111,19 @@ class SB3Policy:
             if self.offset.shape != (6,):
                 raise PolicyError(f"{off}: the offset must hold 6 numbers")
 
+    def _pad(self, obs):
+        obs = np.asarray(obs, np.float32)
+        if self.n_pad and obs.shape[-1] == self.model.observation_space.shape[0] - self.n_pad:
+            obs = np.concatenate([obs, np.zeros(obs.shape[:-1] + (self.n_pad,), np.float32)], -1)
+        return obs
+
     def normalize_obs(self, obs):
+        obs = self._pad(obs)
         return obs if self.vecnormalize is None else self.vecnormalize.normalize_obs(obs)
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
-        action, state = self.model.predict(observation, state, episode_start, deterministic)
+        action, state = self.model.predict(self._pad(observation), state, episode_start,
+                                           deterministic)
         if self.offset is not None:
             action = np.clip(self.offset + action, -1.0, 1.0)
         return action, state

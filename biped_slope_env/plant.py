@@ -248,6 +248,11 @@ class Plant:
         # MjData keeps a running episode's state, so a load can be picked up mid-course
         mujoco.mj_setConst(self.model, self._scratch)
 
+    @property
+    def payload_kg(self) -> float:
+        """The torso payload now [kg] (ground truth: ``set_payload``'s last value)."""
+        return float(self.model.body_mass[self._payload_id])
+
     def set_friction(self, mu: float,
                      patch: tuple[float, float, float] | None = None) -> None:
         """Sliding friction of feet and ground, and optionally a patch of other friction.
