@@ -92,9 +92,24 @@ def test_a_ridge_under_the_landing_foot_is_walked(segments):
     assert any(r.replaced for r in sim.walker.records)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 13: a ridge after an uphill still falls (+6 then "
-                                       "-9 deg); strict, so the test says when it is fixed")
+# grounds that fell until the weight transfer after a long step (walker.py): a re-placed foot
+# lands a whole D ahead, and the rear foot now waits, the COG lowered, until the COG is over it
+@pytest.mark.parametrize("segments, steps", [
+    (((0.35, -15.0),), 10),  # fell at step 3 ("torso tilted")
+    (((0.2, 8.0), (0.8, -8.0)), 14),  # an up-then-down ridge: fell at step 8
+])
+def test_after_a_long_step_the_weight_moves_before_the_rear_foot_lifts(segments, steps):
+    sim, log = walk(segments, steps)
+    assert not log.fallen, log.fall_reason
+    assert log.steps == steps
+    errors = _on_slope_errors(log)
+    assert errors and max(errors) < 1.0
+    assert any(r.replaced for r in sim.walker.records)
+
+
 def test_up_then_down_ridge_is_walked():
+    """Issue 13's +6 then -9 deg: it fell until the weight transfer (a strict xfail until then).
+    Most ridges after an uphill still fall (README, "Still open")."""
     _, log = walk(((0.3, 6.0), (0.7, -9.0)), 10)
     assert not log.fallen and log.steps == 10
 

@@ -78,9 +78,13 @@ def joint_command(m, support, alpha, kin, w, perm, qd_phys):
         # COG x target (Eq. 8), rate-limited; COG height above the support plane (Eq. 7)
         sole_center, dmax = consts[Const.sole_center_m], consts[Const.cog_step_m]
         sx = 0.5 * (sole_center * math.cos(alpha) + pts[7, 0] - sole_center * math.sin(th[6]))
+        sx = max(sx, targets[Target.sx_min])  # the weight transfer's bound
         d = sx - targets[Target.sx_d]
         targets[Target.sx_d] += min(max(d, -dmax), dmax)
-        targets[Target.sy_d] = targets[Target.h0] + targets[Target.sx_d] * math.tan(alpha)
+        dh = targets[Target.h_drop_d] - targets[Target.h_drop]
+        targets[Target.h_drop] += min(max(dh, -dmax), dmax)
+        targets[Target.sy_d] = (targets[Target.h0] - targets[Target.h_drop]
+                                + targets[Target.sx_d] * math.tan(alpha))
         null_space_vector(kin, gains, targets, psi)
         joint_accel(kin.Jt, kin.dJdq, xdd_cmd, m, psi, qdd)  # Eq. 5
     # chain -> physical joints, and the DOB's nominal inertias

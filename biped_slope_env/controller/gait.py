@@ -58,6 +58,13 @@ ARC_BLOCKED_LAND_S = 0.3  # a blocked arc whose other end never touches lands af
 # a foot straddling a ridge is lifted and set down again half a step (D/2) further on, once
 REPLACE_LIFT_M = 0.02  # how high it is lifted [m]
 REPLACE_S = 0.6  # how long the move takes, before the usual descent [s]
+# weight transfer (walker.py): after a long step (a re-placed foot lands a whole D ahead of the
+# support), the rear foot lifts only once the COG is TRANSFER_MARGIN_M ahead
+# of the new support's heel, waiting at most TRANSFER_MAX_S, with the COG lowered meanwhile
+TRANSFER_STANCE_M = 0.15  # a step is long when the feet are further apart than this [m]
+TRANSFER_MARGIN_M = 0.03  # [m]
+TRANSFER_LOWER_M = 0.03  # ... by this, for the rest of the step, so that the rear leg reaches [m]
+TRANSFER_MAX_S = 2.0  # [s]
 
 # phases (walker.Phase)
 SETTLE, SWING, ARC, DOUBLE = 0, 1, 2, 3
@@ -271,6 +278,10 @@ def _double_support(t, q, qd, perm, w, kin, mv, all_four_on):
     s[State.t_phase] = t
     chain_kinematics(s[State.alpha], q, qd, int(s[State.support]), perm, w.sign, mv, kin)
     start_step(t, s, kin, w.targets)
+    # after a long step the COG is to be over the new support foot before the rear foot lifts
+    # (weight transfer); the rear foot's sole point is the new swing tip, at -stance
+    if landed and -kin.pts[7, 0] > TRANSFER_STANCE_M:
+        w.targets[Target.sx_min] = (TRANSFER_MARGIN_M - cfg[Cfg.heel_m]) * math.cos(s[State.alpha])
     return landed
 
 
@@ -311,6 +322,8 @@ def start_step(t, s, kin, targets):
     s[State.target_alpha] = s[State.alpha]
     s[State.t_prev] = t
     s[State.replaced] = 0.0
+    targets[Target.h_drop_d] = 0.0  # the COG back to its height (if a transfer lowered it)
+    targets[Target.sx_min] = -math.inf  # no weight transfer (unless the step was long)
 
 
 @njit(cache=True, inline="always")
@@ -329,6 +342,12 @@ def _single_support(t, qd, perm, w, kin, mv, sw_toe, sw_heel, sp_toe, sp_heel):
         # hover (hold the step clock) while a large correction of α_s is still due
         if s[State.pending] > PAUSE_ABOVE_RAD and s[State.paused_s] < MAX_PAUSE_S:
             s[State.paused_s] += dt
+        # weight transfer: after a long step the rear foot stays down (the clock held at the
+        # swing's start) until the COG, lowered, is over the new support foot
+        elif (t - s[State.t_step] - s[State.paused_s] < 0.01
+              and s[State.paused_s] < TRANSFER_MAX_S and kin.cog[0] < targets[Target.sx_min]):
+            s[State.paused_s] += dt
+            targets[Target.h_drop_d] = TRANSFER_LOWER_M
         tau = t - s[State.t_step] - s[State.paused_s]
         # a touch in the first part of the swing is a scuff (the foot is still behind the
         # support foot and cannot be landing): keep swinging

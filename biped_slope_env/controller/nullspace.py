@@ -39,6 +39,9 @@ Target = fields("Target", (
     "sy_d",  # COG y [m] (Eq. 7)
     "h0",  # COG height above the support plane that sy_d keeps [m]
     "th6_d",  # swing-foot link angle θ6^d [rad] (Eq. 11)
+    "sx_min",  # the COG x target stays ahead of this [m] (the support's heel, with a margin)
+    "h_drop",  # the COG height target is lowered by this below h0 [m] ...
+    "h_drop_d",  # ... which moves towards this, at the COG-x target's rate [m]
 ))
 
 

@@ -90,7 +90,7 @@ Measured (``python benchmarks/slope_range.py --sweep``, 1578 grounds, the README
 - valleys 45/45, steepening downslopes 36/36.
 
 Ridges after an uphill do not: 12/45, was 19/45. When the two angles differ by 16° or more,
-33 of 36 fall. That is open.
+33 of 36 fall. That is open (17/45 with the weight transfer below).
 Tried and rejected on the way (README, issue 13's note):
 - holding the COG behind a straddling foot's sole point: the hip runs back as the swing leg
   swings forward, and the robot rocks onto its heel;
@@ -106,6 +106,32 @@ Tried and rejected on the way (README, issue 13's note):
 - re-placing further than D/2 (0.12, 0.14 m): after the longer stance the COG is behind the
   new support's heel; holding the rear foot down until the COG is over it breaks the
   -9 to -15° downslopes that D/2 walks.
+
+Weight transfer after a long step
+---------------------------------
+A re-placed foot lands a whole D (0.2 m) ahead of the support instead of D/2. At the end of
+that double support the COG is still about midway, and with the usual swing start the new
+support (the front foot) takes the weight with the COG behind its heel (measured: 9.6 cm
+behind its sole point after a 0.22 m stance), so that foot rocks back; or the COG, moving on
+during the swing, crosses the edge a straddling foot rests on. The paper's double support only
+damps the joints. Now, when the two feet are more than ``TRANSFER_STANCE_M`` apart at the
+swap (the rear sole point, from the encoders), the rear foot stays down (the swing clock is
+held at its start, the tip reference is where the foot is) until the COG is
+``TRANSFER_MARGIN_M`` ahead of the new support's heel, at most ``TRANSFER_MAX_S``. The COG
+target is lowered by ``TRANSFER_LOWER_M`` meanwhile (and for the rest of that step): at the
+nominal hip height a leg reaches 0.135 m from the hip horizontally, too little to carry the
+COG over the front foot from a 0.2 m stance; 3 cm lower it reaches 0.186 m. Steps of D/2 never
+trigger it: the flat and paper-case torques are bit-identical.
+
+Measured (``python benchmarks/slope_range.py --sweep``, the README's table and heat map):
+-13 to -15° 131/132 (was 126/132), -20° 9/44 (was 5), ridges after an uphill 17/45 (was 12),
+and nothing else changed (-3 to -12° 440/440, uphill +3 to +25° 525/528, +30° 41/44, valleys
+45/45, steepening downslopes 36/36). Tried on the way (the 45 ridges and 75 downslopes at
+every third start; all three before the stance condition): without it, a transfer after any
+step whose COG was behind the bound, the uphills fell in the full sweep (+3 to +25° 456/528,
++30° 4/44: an uphill gait's COG starts further back); without the lowering the COG stops
+where the rear leg's reach ends and the -9 to -15° re-placements fell (42/75 downslopes);
+lowered 5 cm instead of 3, they fell too ("hip too low", 38/75).
 
 Noisy touch sensors: the debounce
 ---------------------------------
@@ -233,6 +259,7 @@ class Walker:
         t[Target.sx_d] = self.kin.cog[0]
         t[Target.sy_d] = t[Target.h0]
         t[Target.th6_d] = self.kin.th[6]
+        t[Target.h_drop] = 0.0
         start_step(0.0, s, self.kin.views, t)
 
     # --- the tick ---------------------------------------------------------------------------
