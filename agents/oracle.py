@@ -315,6 +315,7 @@ def compare_main(episodes_file: str, outdir: pathlib.Path) -> int:
 
 def headroom_markdown(result: dict) -> str:
     """Per cell: the oracle's pick, its heldout successes and the single constant's."""
+    from biped_slope_env.benchmark.report import md_cell
     from biped_slope_env.benchmark.stats import paired_bootstrap_ci
 
     recs = result["heldout_records"]
@@ -329,7 +330,7 @@ def headroom_markdown(result: dict) -> str:
              "| cell | oracle's pick | its round-2 successes | oracle | single constant | "
              "headroom |", "|---|---|---:|---:|---:|---:|"]
     for c, t in result["cells"].items():
-        lines.append(f"| {c.replace('|', chr(92) + '|')} | {t['pick']} | {t['round2']} | "
+        lines.append(f"| {md_cell(c)} | {t['pick']} | {t['round2']} | "
                      f"{t['oracle']}/{t['n']} | "
                      f"{t['single']}/{t['n']} | {t['oracle'] - t['single']:+d} |")
     return "\n".join(lines) + "\n"

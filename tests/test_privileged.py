@@ -1,5 +1,7 @@
 """The asymmetric actor-critic (agents/privileged.py): the critic sees the truth, the actor not."""
 
+import json
+
 import numpy as np
 import pytest
 import torch as th
@@ -65,8 +67,14 @@ def test_the_actor_ignores_the_truth_and_the_critic_reads_it(critic_run):
     actor_obs = obs[0, :n_all - len(PRIVILEGED)]
     act, _ = policy.predict(policy.normalize_obs(actor_obs), deterministic=True)
     assert act.shape == (6,)
+    with_truth = np.concatenate([actor_obs, rng.normal(size=len(PRIVILEGED)) * 3])
+    act_truth, _ = policy.predict(policy.normalize_obs(with_truth.astype(np.float32)),
+                                  deterministic=True)
+    np.testing.assert_array_equal(act, act_truth)  # zeros or the truth: the same action
 
 
 def test_evaluate_runs_an_asymmetric_policy(critic_run, tmp_path):
     assert evaluate.main(["--policy", str(critic_run), "--slope-set", "paper", "--episodes",
                           "1", "--out", str(tmp_path / "res"), "--no-plots"]) == 0
+    rows = json.loads((tmp_path / "res" / "results.json").read_text())
+    assert len(rows) == 1 and rows[0]["episodes"] == 1 and rows[0]["policy"].startswith("ppo:")

@@ -118,6 +118,11 @@ def paired_table(rows: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def md_cell(text: str) -> str:
+    """Text for one Markdown table cell: a cell name's "|" escaped, or it splits the column."""
+    return text.replace("|", "\\|")
+
+
 def cell_table(rows: list[dict]) -> str:
     """Per-cell successes (k/n) of every policy on each stratified suite, after the same
     summed over each terrain family (and T band, payload band)."""
@@ -143,8 +148,8 @@ def cell_table(rows: list[dict]) -> str:
         out += [f"Per cell on {set_name} (successes / episodes):", "",
                 "| cell | " + " | ".join(r["policy"] for r in group) + " |",
                 "|---|" + "---:|" * len(group)]
-        for c in names:  # a cell's name holds "|": escaped, or Markdown splits the column
-            out.append(f"| {c.replace('|', chr(92) + '|')} | " + " | ".join(
+        for c in names:
+            out.append(f"| {md_cell(c)} | " + " | ".join(
                 "{}/{}".format(*r["cells"].get(c, [0, 0])) for r in group) + " |")
         out.append("")
     return "\n".join(out)

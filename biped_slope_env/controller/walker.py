@@ -123,15 +123,16 @@ nominal hip height a leg reaches 0.135 m from the hip horizontally, too little t
 COG over the front foot from a 0.2 m stance; 3 cm lower it reaches 0.186 m. Steps of D/2 never
 trigger it: the flat and paper-case torques are bit-identical.
 
-Measured (``python benchmarks/slope_range.py --sweep``, the README's table and heat map):
--13 to -15° 131/132 (was 126/132), -20° 9/44 (was 5), ridges after an uphill 17/45 (was 12),
-and nothing else changed (-3 to -12° 440/440, uphill +3 to +25° 525/528, +30° 41/44, valleys
-45/45, steepening downslopes 36/36). Tried on the way (the 45 ridges and 75 downslopes at
-every third start; all three before the stance condition): without it, a transfer after any
-step whose COG was behind the bound, the uphills fell in the full sweep (+3 to +25° 456/528,
-+30° 4/44: an uphill gait's COG starts further back); without the lowering the COG stops
-where the rear leg's reach ends and the -9 to -15° re-placements fell (42/75 downslopes);
-lowered 5 cm instead of 3, they fell too ("hip too low", 38/75).
+Measured (``python benchmarks/slope_range.py --sweep``, the README's table and heat map): -13
+to -15° 131/132 (was 126/132), -20° 9/44 (was 5), ridges after an uphill 17/45 (was 12), and
+nothing else changed (-3 to -12° 440/440, uphill +3 to +25° 525/528, +30° 41/44, valleys
+45/45, steepening downslopes 36/36); on grounds the sweep does not walk
+(``benchmarks/ridge_screen.py --validation``) ridges 12/49 -> 15/49, downslopes 44/44. Tried
+on the way (``benchmarks/ridge_screen.py``; all three before the stance condition): without
+it, a transfer after any step whose COG was behind the bound, the uphills fell in the full
+sweep (+3 to +25° 456/528, +30° 4/44: an uphill gait's COG starts further back); without the
+lowering the COG stops where the rear leg's reach ends and the -9 to -15° re-placements fell
+(42/75 downslopes); lowered 5 cm instead of 3, they fell too ("hip too low", 38/75).
 
 Noisy touch sensors: the debounce
 ---------------------------------
