@@ -22,7 +22,8 @@ except ModuleNotFoundError:  # Python 3.10
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 # the project's own top-level names (the package, the harness, and scripts importing siblings)
-LOCAL = {"biped_slope_env", "agents", "train", "evaluate", "sweep", "bench_tick", "conftest"}
+LOCAL = {"biped_slope_env", "agents", "train", "evaluate", "sweep", "conftest",
+         *(p.stem for p in ROOT.glob("benchmarks/*.py"))}
 SOURCES = sorted([*ROOT.glob("biped_slope_env/**/*.py"), *ROOT.glob("agents/*.py"),
                   *ROOT.glob("benchmarks/*.py"), *ROOT.glob("tests/*.py"), ROOT / "train.py",
                   ROOT / "evaluate.py", ROOT / "sweep.py"])
