@@ -107,6 +107,35 @@ def test_after_a_long_step_the_weight_moves_before_the_rear_foot_lifts(segments,
     assert any(r.replaced for r in sim.walker.records)
 
 
+# ridges after an uphill that fell because a heel-first arc turned the foot about the edge: the
+# heel lifted, the arc's angle kept tracking (the support foot rolled back with it) and the foot
+# was taken as landed on a plane 30-40 deg off. An arc whose pivot end leaves the ground now
+# stops (gait.py, "pivot lifted"), and the straddle is re-placed
+@pytest.mark.parametrize("segments", [
+    ((0.2, 12.0), (0.5, -12.0)),  # fell at step 5 ("torso tilted")
+    ((0.3, 10.0), (0.6, -6.0)),  # fell at step 7
+])
+def test_an_arc_whose_pivot_lifts_stops_and_the_ridge_is_walked(segments):
+    sim, log = walk(segments, 14)
+    assert not log.fallen, log.fall_reason
+    assert log.steps == 14
+    errors = _on_slope_errors(log)
+    assert errors and max(errors) < 1.0
+    assert any(r.replaced and r.arc_blocked for r in sim.walker.records)
+
+
+# steep uphills that fell at step 5: the new support took the weight with the COG behind its
+# heel and rocked back (its pitch 25 -> 70 deg). After every step the rear foot now waits until
+# the COG is 1 cm ahead of that heel (gait.TRANSFER_SHORT_MARGIN_M)
+@pytest.mark.parametrize("segments", [((0.23, 25.0),), ((0.25, 22.5),)])
+def test_on_a_steep_uphill_the_rear_foot_waits_for_the_cog(segments):
+    _, log = walk(segments, 10)
+    assert not log.fallen, log.fall_reason
+    assert log.steps == 10
+    errors = _on_slope_errors(log)
+    assert errors and max(errors) < 1.0
+
+
 def test_up_then_down_ridge_is_walked():
     """Issue 13's +6 then -9 deg: it fell until the weight transfer (a strict xfail until then).
     Most ridges after an uphill still fall (README, "Still open")."""

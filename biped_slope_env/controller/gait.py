@@ -53,7 +53,7 @@ REANCHOR_DEADBAND_RAD = math.radians(0.1)  # correct α_s when the settled error
 REANCHOR_RATE_RAD_S = math.radians(10.0)  # at most this fast
 PAUSE_ABOVE_RAD = math.radians(1.0)  # hover the swing foot while a larger correction is due
 MAX_PAUSE_S = 2.0  # in total per step
-ROCK_DEBOUNCE_S = 0.03  # a support sensor off this long during the arc means rocking
+ROCK_DEBOUNCE_S = 0.03  # a support sensor (or the arc's pivot) off this long: rocking (a ridge)
 ARC_BLOCKED_LAND_S = 0.3  # a blocked arc whose other end never touches lands after this [s]
 # a foot straddling a ridge is lifted and set down again half a step (D/2) further on, once
 REPLACE_LIFT_M = 0.02  # how high it is lifted [m]
@@ -65,6 +65,9 @@ TRANSFER_STANCE_M = 0.15  # a step is long when the feet are further apart than 
 TRANSFER_MARGIN_M = 0.03  # [m]
 TRANSFER_LOWER_M = 0.03  # ... by this, for the rest of the step, so that the rear leg reaches [m]
 TRANSFER_MAX_S = 2.0  # [s]
+# ... and after any other step, until the COG is TRANSFER_SHORT_MARGIN_M ahead of that heel (not
+# lowered): on steep uphills the COG can end a double support behind the front foot's heel
+TRANSFER_SHORT_MARGIN_M = 0.01  # [m]
 
 # phases (walker.Phase)
 SETTLE, SWING, ARC, DOUBLE = 0, 1, 2, 3
@@ -86,6 +89,8 @@ State = fields("State", (
     "rec_step", "rec_t_land", "rec_first", "rec_heel_strike", "rec_est", "rec_support",
     "rec_blocked", "rec_replaced",
     "replaced", "replace_t0", "replace_x0", "replace_y0",  # a re-placement: done, start, from
+    "pivot_t",  # ARC: the last time the touching end (the arc's pivot) was on [s]
+    "transfer_lower",  # how far the COG is lowered while the rear foot waits (weight transfer) [m]
 ))
 # the touch sensors (physical order): debounced state (1.0 on), and ticks in a row each raw
 # reading has disagreed with it
@@ -278,10 +283,14 @@ def _double_support(t, q, qd, perm, w, kin, mv, all_four_on):
     s[State.t_phase] = t
     chain_kinematics(s[State.alpha], q, qd, int(s[State.support]), perm, w.sign, mv, kin)
     start_step(t, s, kin, w.targets)
-    # after a long step the COG is to be over the new support foot before the rear foot lifts
-    # (weight transfer); the rear foot's sole point is the new swing tip, at -stance
-    if landed and -kin.pts[7, 0] > TRANSFER_STANCE_M:
-        w.targets[Target.sx_min] = (TRANSFER_MARGIN_M - cfg[Cfg.heel_m]) * math.cos(s[State.alpha])
+    # the COG is to be over the new support foot before the rear foot lifts (weight transfer):
+    # after a long step well ahead of its heel, the COG lowered; the rear foot's sole point is
+    # the new swing tip, at -stance
+    if landed:
+        long_step = -kin.pts[7, 0] > TRANSFER_STANCE_M
+        margin = TRANSFER_MARGIN_M if long_step else TRANSFER_SHORT_MARGIN_M
+        w.targets[Target.sx_min] = (margin - cfg[Cfg.heel_m]) * math.cos(s[State.alpha])
+        s[State.transfer_lower] = TRANSFER_LOWER_M if long_step else 0.0
     return landed
 
 
@@ -342,12 +351,12 @@ def _single_support(t, qd, perm, w, kin, mv, sw_toe, sw_heel, sp_toe, sp_heel):
         # hover (hold the step clock) while a large correction of α_s is still due
         if s[State.pending] > PAUSE_ABOVE_RAD and s[State.paused_s] < MAX_PAUSE_S:
             s[State.paused_s] += dt
-        # weight transfer: after a long step the rear foot stays down (the clock held at the
-        # swing's start) until the COG, lowered, is over the new support foot
+        # weight transfer: the rear foot stays down (the clock held at the swing's start) until
+        # the COG (lowered, after a long step) is over the new support foot
         elif (t - s[State.t_step] - s[State.paused_s] < 0.01
               and s[State.paused_s] < TRANSFER_MAX_S and kin.cog[0] < targets[Target.sx_min]):
             s[State.paused_s] += dt
-            targets[Target.h_drop_d] = TRANSFER_LOWER_M
+            targets[Target.h_drop_d] = s[State.transfer_lower]
         tau = t - s[State.t_step] - s[State.paused_s]
         # a touch in the first part of the swing is a scuff (the foot is still behind the
         # support foot and cannot be landing): keep swinging
@@ -364,6 +373,7 @@ def _single_support(t, qd, perm, w, kin, mv, sw_toe, sw_heel, sp_toe, sp_heel):
             s[State.sp_arc_toe] = 1.0 if sp_toe else 0.0
             s[State.sp_arc_heel] = 1.0 if sp_heel else 0.0
             s[State.sp_lift_t] = t
+            s[State.pivot_t] = t
             s[State.phase] = ARC
         elif s[State.replaced] > 0:  # the foot is being set down further on
             targets[Target.th6_d] = _replace_reference(t - s[State.replace_t0], s, cfg, ref)
@@ -397,7 +407,11 @@ def _single_support(t, qd, perm, w, kin, mv, sw_toe, sw_heel, sp_toe, sp_heel):
     if not lifted:
         s[State.sp_lift_t] = t
     rocking = t - s[State.sp_lift_t] > ROCK_DEBOUNCE_S  # a support sensor stayed off
-    if t < arc[Arc.t_stop] and (abs(th_ref - th[6]) > ARC_BLOCK_RAD or rocking
+    # the pivot lifted: the foot turns about something between its ends (a ridge), not its pivot
+    if sw_heel if arc[Arc.sense] < 0 else sw_toe:
+        s[State.pivot_t] = t
+    pivot_lost = t - s[State.pivot_t] > ROCK_DEBOUNCE_S
+    if t < arc[Arc.t_stop] and (abs(th_ref - th[6]) > ARC_BLOCK_RAD or rocking or pivot_lost
                                 or abs(th_ref - arc[Arc.th6_0]) > ARC_MAX_RAD):
         arc_stop(arc, t)  # blocked: hold the pose reached (Case 2)
         s[State.arc_blocked] = 1.0

@@ -39,8 +39,9 @@ and the estimate read -8.8°. What this controller does, with the robot's own se
 
 1. the arc stops as soon as the support foot rocks: a support touch sensor that was on when
    the arc began stays off for ``ROCK_DEBOUNCE_S``. It also stops when the rotation is blocked
-   (foot-angle error over ``ARC_BLOCK_RAD``). A stopped arc whose other end never touches
-   lands after ``ARC_BLOCKED_LAND_S``;
+   (foot-angle error over ``ARC_BLOCK_RAD``), and when the end it turns about has been off the
+   ground for ``ROCK_DEBOUNCE_S`` ("The pivot lifts", below). A stopped arc whose other end
+   never touches lands after ``ARC_BLOCKED_LAND_S``;
 2. in single support, an inclinometer built from the swing leg's own torques
    (``inclinometer.py``) measures gravity's direction in the controller's frame. Once its
    reading has settled (``INCL_WINDOW_S`` with a spread under ``INCL_SPREAD_RAD``) and differs
@@ -133,6 +134,57 @@ it, a transfer after any step whose COG was behind the bound, the uphills fell i
 sweep (+3 to +25° 456/528, +30° 4/44: an uphill gait's COG starts further back); without the
 lowering the COG stops where the rear leg's reach ends and the -9 to -15° re-placements fell
 (42/75 downslopes); lowered 5 cm instead of 3, they fell too ("hip too low", 38/75).
+
+After any other step the rear foot also waits, but only until the COG is
+``TRANSFER_SHORT_MARGIN_M`` (1 cm) ahead of the new support's heel, and the COG is not lowered.
+This is for steep uphills, where steps shorten (0.07-0.08 m) and the COG can end the double
+support behind the front foot's heel. Traced on +25° from 0.23 m (it fell at step 5): at the
+swap the COG was 7.4 cm behind the new support's sole point, its heel 7.25 cm behind; the
+rear foot lifted, the new support took the weight on its heel alone and rocked back (its
+pitch 25° -> 70° in 1.3 s), "torso tilted". The earlier attempt above (a 3 cm margin after
+any step, lowered) broke the uphills: lowering by 3 cm under a 25° slope is "hip too low"
+(measured again: +22.5° 8/44, +25° 5/44). With 1 cm and no lowering, on the full sweep:
+uphill +3 to +25° 525/528 -> 527/528 (+22.5° from 0.25 m and +25° from 0.23 and 0.53 m walk;
++25° from 0.38 m, which walked, falls at step 9: that landed foot had rocked 7° back before
+the swap, which a wait for the COG does not mend), ridges and downslopes unchanged on the
+screen. The margin was chosen between 1 and 2 cm (equal) on the sweep's +22.5 and +25° grounds;
+on uphills the sweep does not walk (``benchmarks/ridge_screen.py --validation``: +21, +23.5
+and +24°) it is close to neutral, 61/66 -> 62/66 (five gained, four lost).
+On flat ground and the paper's case the COG is ahead of that bound at every swap, so their
+torques stay bit-identical.
+
+The pivot lifts: an arc that turns about an edge
+-------------------------------------------------
+A heel-first arc turns the foot toe-down about its heel. On a ridge after an uphill the foot
+lands on its heel with the sole along the near plane and the edge under its front half. The
+arc then cannot turn it about the heel; it turns it about the edge instead, and the heel lifts.
+Traced on ``(0.25, +10°), (0.7, -6°)`` (the sole point 4.5 cm before the edge): both of the
+swing foot's sensors went off, and its reaction rolled the support foot back on its heel,
++10° to +28° over 1.5 s. The arc's angle is relative to the support foot, so it kept tracking
+("blocked" never fired), and the support's toe had been off when the arc began, so "rocking"
+did not fire either. The foot was taken as landed, with an estimate of -26.9° for a +10°
+plane, and the robot fell in the next swing. Now the arc also stops once its pivot end has
+been off for ``ROCK_DEBOUNCE_S``: the foot is resting on something between its ends. A
+stopped heel-first arc whose toe finds no ground is the straddle above, so the foot is
+re-placed. Flat, paper-case and downslope (-7.18°) torques are bit-identical
+(``benchmarks/torque_trace.py``).
+
+Measured on the full sweep (the README's table, with the wait after every step below): ridges
+17/45 -> 23/45 (+12° then -12° 0 -> 2 of 9, +10° then -6° 0 -> 3, +6° then -10° 4 -> 5),
+nothing else fell that walked. On the ridge screen alone it was the whole gain: 17 -> 23, the
+screen's 75 downslopes all walked.
+
+What the ridges that still fall have in common (the screen's grounds, the step records and
+the feet against the ground truth): in all 22, the re-placed foot lands straddling again, its
+heel 2-11 cm before the edge, and rolls over the edge when it takes the weight. In 19 of them
+the first straddle had the edge under the front half of the sole (13.5-19 cm ahead of the
+heel): half a step does not bring the heel past it. In the weight transfer that follows (traced
+on ``(0.25, +10°), (0.7, -6°)``) the re-placed foot's heel sensor read 0 N throughout: it rested
+on the edge alone. Tried and rejected (``docs/experiments/``, README "Still open"): capping the
+COG target 2 cm ahead of the heel of a support that landed straddling (0/45 ridges: the COG
+ran ahead of its target once the rear foot lifted); setting a re-placed foot that straddles
+again back where it first landed (13/45; only when its heel lifted, 27/45 but 64/75 downslopes:
+on a 9° edge the re-placed straddle survives and the set-back does not).
 
 Noisy touch sensors: the debounce
 ---------------------------------
