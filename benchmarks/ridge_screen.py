@@ -1,13 +1,14 @@
 """Quick screens for ridge work (issue 13): a part of the sweep's grounds, and grounds of neither.
 
     python benchmarks/ridge_screen.py                 # screen: 45 ridges + 75 downslopes, ~2 min
-    python benchmarks/ridge_screen.py --validation    # 49 ridges + 44 downslopes, none in the sweep
+    python benchmarks/ridge_screen.py --validation    # 49 ridges, 44 down-, 66 upslopes, ~2 min
 
 ``screen`` is the sweep's 45 up-then-down ridges and its -3, -6, -9, -12 and -15° downslopes at
 every third start (0.17, 0.20, ... 0.59 m): what a controller change was tried on.
 ``validation`` is grounds the sweep does not walk (ridges starting at 0.22/0.27/0.33 m with
-the down slope 0.33/0.41/0.52 m later, four more angle pairs, and -4/-7/-10/-13° from 0.18 m
-every 4 cm): the check that a choice made on the screen holds elsewhere. A ground passes as in
+the down slope 0.33/0.41/0.52 m later, four more angle pairs, -4/-7/-10/-13° from 0.18 m
+every 4 cm, and +21/+23.5/+24° from 0.175 m every 2 cm): the check that a choice made on the
+sweep's grounds holds elsewhere. A ground passes as in
 the sweep (``slope_range.py``): it walks its course and every on-slope estimate is within 1°.
 """
 
@@ -39,7 +40,9 @@ def validation_jobs() -> list[tuple[tuple, int]]:
         (0.45, 11.0, 0.85, -9.0))]
     downs = [(((round(0.18 + 0.04 * i, 2), a),), 10) for a in (-4.0, -7.0, -10.0, -13.0)
              for i in range(11)]
-    return ridges + downs
+    ups = [(((round(0.175 + 0.02 * i, 3), a),), 10) for a in (21.0, 23.5, 24.0)
+           for i in range(22)]
+    return ridges + downs + ups
 
 
 def main(argv=None) -> int:
