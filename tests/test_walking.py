@@ -74,6 +74,16 @@ def test_single_slopes_walk_8_steps_with_good_estimates(angle, tol):
     assert max(errors) < tol
 
 
+def _walks_course(segments, steps):
+    """Walk ``segments`` for ``steps`` steps: no fall, every on-slope estimate within 1 deg."""
+    sim, log = walk(segments, steps)
+    assert not log.fallen, log.fall_reason
+    assert log.steps == steps
+    errors = _on_slope_errors(log)
+    assert errors and max(errors) < 1.0
+    return sim.walker.records
+
+
 # downslopes whose ridge fell under a landing foot's sole centre: all fell before the straddling
 # foot was re-placed (issue 13; benchmarks/slope_range.py --sweep measures every start)
 @pytest.mark.parametrize("segments", [
@@ -83,13 +93,9 @@ def test_single_slopes_walk_8_steps_with_good_estimates(angle, tol):
     ((0.36, -10.0),),  # fell at step 3
 ])
 def test_a_ridge_under_the_landing_foot_is_walked(segments):
-    sim, log = walk(segments, 10)
-    assert not log.fallen, log.fall_reason
-    assert log.steps == 10
-    errors = _on_slope_errors(log)
-    assert errors and max(errors) < 1.0
+    records = _walks_course(segments, 10)
     # the straddling foot was lifted and set down again, not stood on
-    assert any(r.replaced for r in sim.walker.records)
+    assert any(r.replaced for r in records)
 
 
 # grounds that fell until the weight transfer after a long step (walker.py): a re-placed foot
@@ -99,12 +105,7 @@ def test_a_ridge_under_the_landing_foot_is_walked(segments):
     (((0.2, 8.0), (0.8, -8.0)), 14),  # an up-then-down ridge: fell at step 8
 ])
 def test_after_a_long_step_the_weight_moves_before_the_rear_foot_lifts(segments, steps):
-    sim, log = walk(segments, steps)
-    assert not log.fallen, log.fall_reason
-    assert log.steps == steps
-    errors = _on_slope_errors(log)
-    assert errors and max(errors) < 1.0
-    assert any(r.replaced for r in sim.walker.records)
+    assert any(r.replaced for r in _walks_course(segments, steps))
 
 
 # ridges after an uphill that fell because a heel-first arc turned the foot about the edge: the
@@ -116,12 +117,7 @@ def test_after_a_long_step_the_weight_moves_before_the_rear_foot_lifts(segments,
     ((0.3, 10.0), (0.6, -6.0)),  # fell at step 7
 ])
 def test_an_arc_whose_pivot_lifts_stops_and_the_ridge_is_walked(segments):
-    sim, log = walk(segments, 14)
-    assert not log.fallen, log.fall_reason
-    assert log.steps == 14
-    errors = _on_slope_errors(log)
-    assert errors and max(errors) < 1.0
-    assert any(r.replaced and r.arc_blocked for r in sim.walker.records)
+    assert any(r.replaced and r.arc_blocked for r in _walks_course(segments, 14))
 
 
 # steep uphills that fell at step 5: the new support took the weight with the COG behind its
@@ -129,11 +125,7 @@ def test_an_arc_whose_pivot_lifts_stops_and_the_ridge_is_walked(segments):
 # the COG is 1 cm ahead of that heel (gait.TRANSFER_SHORT_MARGIN_M)
 @pytest.mark.parametrize("segments", [((0.23, 25.0),), ((0.25, 22.5),)])
 def test_on_a_steep_uphill_the_rear_foot_waits_for_the_cog(segments):
-    _, log = walk(segments, 10)
-    assert not log.fallen, log.fall_reason
-    assert log.steps == 10
-    errors = _on_slope_errors(log)
-    assert errors and max(errors) < 1.0
+    _walks_course(segments, 10)
 
 
 def test_up_then_down_ridge_is_walked():
