@@ -18,7 +18,7 @@ import argparse
 import collections
 import time
 
-from slope_range import RIDGE_COURSE_STEPS, RIDGE_PAIRS_DEG, _walk_job, sweep_jobs
+from slope_range import RIDGE_COURSE_STEPS, RIDGE_PAIRS_DEG, _walk_job, passes, sweep_jobs
 
 from biped_slope_env.workers import process_pool
 
@@ -58,7 +58,7 @@ def main(argv=None) -> int:
     groups = collections.defaultdict(list)
     for (segs, _), r in zip(jobs, rows, strict=True):
         key = "ridges" if len(segs) > 1 else f"{segs[0][1]:g} deg"
-        groups[key].append(bool(r["success"] and r["max_err"] <= 1.0))
+        groups[key].append(passes(r))
     for key, ok in groups.items():
         print(f"{key}: {sum(ok)}/{len(ok)}")
     print(f"{len(jobs)} grounds in {time.time() - t0:.0f} s with {args.workers} workers")

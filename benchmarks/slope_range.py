@@ -63,6 +63,11 @@ def walk(segments: tuple, steps: int) -> dict:
                 success=bool(log.steps >= steps and not log.fallen))
 
 
+def passes(row: dict) -> bool:
+    """A ground passes: it walked its course and no on-slope estimate is off by more than 1°."""
+    return bool(row["success"] and not (row["max_err"] > 1.0))
+
+
 def _walk_job(args) -> dict:
     return walk(*args)
 
@@ -119,7 +124,7 @@ def sweep(out: pathlib.Path, workers: int) -> None:
 
 def _band(rows: list[dict], test) -> str:
     sel = [r for r in rows if test(r)]
-    ok = [r for r in sel if r["success"] and not (r["max_err"] > 1.0)]
+    ok = [r for r in sel if passes(r)]
     return f"{len(ok)}/{len(sel)}" if sel else "-"
 
 
