@@ -128,9 +128,36 @@ def test_on_a_steep_uphill_the_rear_foot_waits_for_the_cog(segments):
     _walks_course(segments, 10)
 
 
+# ridges after an uphill that fell because the re-placed foot landed straddling again and, when
+# the rear foot lifted, rolled over the edge in single support: the rear foot is now released
+# (no position servo) once the COG is over that foot's heel, and the front foot rolls onto the
+# far plane with the weight on it (walker.py, "The foot on the edge")
+@pytest.mark.parametrize("segments", [
+    ((0.25, 8.0), (0.55, -8.0)),  # fell at step 5 ("torso tilted")
+    ((0.25, 10.0), (0.55, -6.0)),  # fell at step 5 ("hip too low")
+])
+def test_a_foot_resting_on_the_edge_rolls_over_it_with_the_rear_foot_released(segments):
+    assert any(r.on_edge for r in _walks_course(segments, 14))
+
+
+def test_at_a_fast_gait_the_rear_foot_is_released_only_once_the_cog_is_over_the_front_heel():
+    """``val``'s -9.5 deg from 0.33 m at T = 1.76 s: the re-placed foot straddles again with its
+    heel 1.4 cm before the edge and the COG behind that heel at the swap. Released then
+    (``RELEASE_MARGIN_M`` 3 cm behind the heel) the robot rolled back over that heel and fell at
+    step 2; held until the COG is over it, the rear foot props it as before."""
+    params = replace(DEFAULT_PARAMS, gait=replace(DEFAULT_PARAMS.gait, T_s=1.76))
+    terrain = Terrain([(0.3313, -9.511)])
+    _, log = run_episode(params, terrain, steps=10,
+                         sim=Simulation(params, terrain, payload_kg=0.23))
+    assert not log.fallen, log.fall_reason
+    assert log.steps == 10
+
+
 def test_up_then_down_ridge_is_walked():
-    """Issue 13's +6 then -9 deg: it fell until the weight transfer (a strict xfail until then).
-    Most ridges after an uphill still fall (README, "Still open")."""
+    """Issue 13's +6 then -9 deg: it fell until the weight transfer (a strict xfail until then),
+    and again at step 6 with the rear foot released behind a foot on the edge until a released
+    wait whose COG stops short ends (``gait.EDGE_STALL_S``): the edge 10.8 cm ahead of the heel
+    carries the COG unrolled."""
     _, log = walk(((0.3, 6.0), (0.7, -9.0)), 10)
     assert not log.fallen and log.steps == 10
 

@@ -68,6 +68,18 @@ TRANSFER_MAX_S = 2.0  # [s]
 # ... and after any other step, until the COG is TRANSFER_SHORT_MARGIN_M ahead of that heel (not
 # lowered): on steep uphills the COG can end a double support behind the front foot's heel
 TRANSFER_SHORT_MARGIN_M = 0.01  # [m]
+# a re-placed foot that lands straddling again rests on the ridge's edge (walker.py, "The foot
+# on the edge"): the rear foot waits until the COG is EDGE_MARGIN_M ahead of that foot's heel,
+# and is released once the COG is RELEASE_MARGIN_M ahead of it (no position servo; its velocity
+# reference rises off the support plane at RELEASE_CLIMB_M_S, about Eq. 3's initial climb rate
+# 4H/T at the paper's H and T)
+EDGE_MARGIN_M = 0.15  # [m]
+RELEASE_MARGIN_M = 0.0  # [m]
+RELEASE_CLIMB_M_S = 0.2 / 3.0  # [m/s]
+# ... unless the released COG stops short (advancing less than EDGE_STALL_M in EDGE_STALL_S):
+# the edge is far enough ahead for that foot to carry it unrolled, and the rear foot swings
+EDGE_STALL_S = 0.5  # [s]
+EDGE_STALL_M = 0.01  # [m]
 
 # phases (walker.Phase)
 SETTLE, SWING, ARC, DOUBLE = 0, 1, 2, 3
@@ -87,10 +99,14 @@ State = fields("State", (
     "heel_strike", "t_land", "first", "arc_blocked",  # Eq. 19 at touchdown, its time, first contact
     # the last landing (read by Walker into a StepRecord)
     "rec_step", "rec_t_land", "rec_first", "rec_heel_strike", "rec_est", "rec_support",
-    "rec_blocked", "rec_replaced",
+    "rec_blocked", "rec_replaced", "rec_on_edge",
     "replaced", "replace_t0", "replace_x0", "replace_y0",  # a re-placement: done, start, from
     "pivot_t",  # ARC: the last time the touching end (the arc's pivot) was on [s]
     "transfer_lower",  # how far the COG is lowered while the rear foot waits (weight transfer) [m]
+    "on_edge",  # the landing: a re-placed foot's heel-first arc stopped, its toe finding no ground
+    "release",  # the rear foot waits released (the landed foot rests on an edge) ...
+    "release_x",  # ... once the COG is past this, RELEASE_MARGIN_M ahead of its heel [m]
+    "stall_x", "stall_t",  # ... where the released COG last advanced EDGE_STALL_M, and when
 ))
 # the touch sensors (physical order): debounced state (1.0 on), and ticks in a row each raw
 # reading has disagreed with it
@@ -289,7 +305,14 @@ def _double_support(t, q, qd, perm, w, kin, mv, all_four_on):
     if landed:
         long_step = -kin.pts[7, 0] > TRANSFER_STANCE_M
         margin = TRANSFER_MARGIN_M if long_step else TRANSFER_SHORT_MARGIN_M
-        w.targets[Target.sx_min] = (margin - cfg[Cfg.heel_m]) * math.cos(s[State.alpha])
+        ca = math.cos(s[State.alpha])
+        s[State.release_x] = (RELEASE_MARGIN_M - cfg[Cfg.heel_m]) * ca
+        if s[State.on_edge] > 0:
+            margin = max(margin, EDGE_MARGIN_M)
+            s[State.release] = 1.0
+            s[State.stall_x] = kin.cog[0]
+            s[State.stall_t] = t
+        w.targets[Target.sx_min] = (margin - cfg[Cfg.heel_m]) * ca
         s[State.transfer_lower] = TRANSFER_LOWER_M if long_step else 0.0
     return landed
 
@@ -307,6 +330,7 @@ def _land(s):
     s[State.rec_support] = swing
     s[State.rec_blocked] = s[State.arc_blocked]
     s[State.rec_replaced] = s[State.replaced]
+    s[State.rec_on_edge] = s[State.on_edge]
     s[State.step_index] += 1
     s[State.support] = swing
     s[State.alpha] = est
@@ -331,6 +355,7 @@ def start_step(t, s, kin, targets):
     s[State.target_alpha] = s[State.alpha]
     s[State.t_prev] = t
     s[State.replaced] = 0.0
+    s[State.release] = 0.0
     targets[Target.h_drop_d] = 0.0  # the COG back to its height (if a transfer lowered it)
     targets[Target.sx_min] = -math.inf  # no weight transfer (unless the step was long)
 
@@ -343,6 +368,7 @@ def _single_support(t, qd, perm, w, kin, mv, sw_toe, sw_heel, sp_toe, sp_heel):
     dt = t - s[State.t_prev]
     s[State.t_prev] = t
     if int(s[State.phase]) == SWING:
+        released = False
         airborne = not (sw_toe or sw_heel)
         if airborne and s[State.airborne_since] == math.inf:
             s[State.airborne_since] = t
@@ -357,6 +383,20 @@ def _single_support(t, qd, perm, w, kin, mv, sw_toe, sw_heel, sp_toe, sp_heel):
               and s[State.paused_s] < TRANSFER_MAX_S and kin.cog[0] < targets[Target.sx_min]):
             s[State.paused_s] += dt
             targets[Target.h_drop_d] = s[State.transfer_lower]
+            if s[State.release] > 0:
+                if (kin.cog[0] <= s[State.release_x]
+                        or kin.cog[0] > s[State.stall_x] + EDGE_STALL_M):
+                    s[State.stall_x] = kin.cog[0]
+                    s[State.stall_t] = t
+                elif t - s[State.stall_t] > EDGE_STALL_S:
+                    # released, the COG stopped short of the bound: no roll is coming
+                    s[State.release] = 0.0
+                    targets[Target.sx_min] = kin.cog[0]
+            if s[State.release] > 0 and kin.cog[0] > s[State.release_x]:
+                # the COG over the front foot: the reference follows the foot (no position servo)
+                s[State.start_x] = kin.pts[7, 0]
+                s[State.start_y] = kin.pts[7, 1]
+                released = True
         tau = t - s[State.t_step] - s[State.paused_s]
         # a touch in the first part of the swing is a scuff (the foot is still behind the
         # support foot and cannot be landing): keep swinging
@@ -365,7 +405,7 @@ def _single_support(t, qd, perm, w, kin, mv, sw_toe, sw_heel, sp_toe, sp_heel):
         if landed_ok and (sw_toe or sw_heel):
             if sw_toe and sw_heel:
                 s[State.first] = 0.0  # flat
-                _touchdown(t, s, th)
+                _touchdown(t, s, th, False)
                 return
             s[State.first] = 1.0 if sw_toe else 2.0
             arc_start(arc, 1.0 if sw_toe else -1.0, pts[7, 0], pts[7, 1], th[6], t,
@@ -384,6 +424,9 @@ def _single_support(t, qd, perm, w, kin, mv, sw_toe, sw_heel, sp_toe, sp_heel):
                 tau, cfg[Cfg.D_m], cfg[Cfg.H_m], cfg[Cfg.T_s], cfg[Cfg.descend_m_s],
                 cfg[Cfg.blend_s], s[State.alpha], s[State.start_x], s[State.start_y],
                 s[State.start_th6], ref[0], ref[1], ref[2])
+            if released:  # ... and it rises off the support plane
+                ref[1, 0] = -math.sin(s[State.alpha]) * RELEASE_CLIMB_M_S
+                ref[1, 1] = math.cos(s[State.alpha]) * RELEASE_CLIMB_M_S
             return
     # ARC (Eq. 13-18)
     other_end = sw_heel if arc[Arc.sense] > 0 else sw_toe
@@ -399,7 +442,8 @@ def _single_support(t, qd, perm, w, kin, mv, sw_toe, sw_heel, sp_toe, sp_heel):
             s[State.airborne_since] = math.inf
             s[State.phase] = SWING
             return
-        _touchdown(t, s, th)
+        # a re-placed foot straddling again: it rests on the edge
+        _touchdown(t, s, th, not other_end and arc[Arc.sense] < 0)
         return
     x, y, th_ref, xd, yd, thd, xdd, ydd, thdd = arc_reference(arc, t)
     lifted = ((s[State.sp_arc_toe] > 0 and not sp_toe)
@@ -490,8 +534,10 @@ def _replace_reference(tau, s, cfg, ref):
 
 
 @njit(cache=True, inline="always")
-def _touchdown(t, s, th):
-    """Both ends touch: Eq. 19, then double support."""
+def _touchdown(t, s, th, on_edge):
+    """Both ends touch (or the arc gave up, ``on_edge`` if on a straddle): Eq. 19, then double
+    support."""
+    s[State.on_edge] = 1.0 if on_edge else 0.0
     s[State.heel_strike] = slope_from_foot_angle(th[6])
     s[State.t_land] = t
     s[State.phase] = DOUBLE

@@ -91,7 +91,8 @@ Measured (``python benchmarks/slope_range.py --sweep``, 1578 grounds, the README
 - valleys 45/45, steepening downslopes 36/36.
 
 Ridges after an uphill do not: 12/45, was 19/45. When the two angles differ by 16° or more,
-33 of 36 fall. That is open (17/45 with the weight transfer below).
+33 of 36 fall (17/45 with the weight transfer below, 23/45 with the stopped arc, 38/45 with
+the rear foot released, "The foot on the edge").
 Tried and rejected on the way (README, issue 13's note):
 - holding the COG behind a straddling foot's sole point: the hip runs back as the swing leg
   swings forward, and the robot rocks onto its heel;
@@ -174,17 +175,62 @@ Measured on the full sweep (the README's table, with the wait after every step b
 nothing else fell that walked. On the ridge screen alone it was the whole gain: 17 -> 23, the
 screen's 75 downslopes all walked.
 
-What the ridges that still fall have in common (the screen's grounds, the step records and
-the feet against the ground truth): in all 22, the re-placed foot lands straddling again, its
-heel 2-11 cm before the edge, and rolls over the edge when it takes the weight. In 19 of them
-the first straddle had the edge under the front half of the sole (13.5-19 cm ahead of the
-heel): half a step does not bring the heel past it. In the weight transfer that follows (traced
-on ``(0.25, +10°), (0.7, -6°)``) the re-placed foot's heel sensor read 0 N throughout: it rested
-on the edge alone. Tried and rejected (``docs/experiments/``, README "Still open"): capping the
-COG target 2 cm ahead of the heel of a support that landed straddling (0/45 ridges: the COG
-ran ahead of its target once the rear foot lifted); setting a re-placed foot that straddles
-again back where it first landed (13/45; only when its heel lifted, 27/45 but 64/75 downslopes:
-on a 9° edge the re-placed straddle survives and the set-back does not).
+The foot on the edge: the rear foot released
+--------------------------------------------
+After the stopped arc 22 of the sweep's 45 ridges still fell, all the same way: the re-placed
+foot lands straddling again (its heel 2-11 cm before the edge; in 19 of them the first
+straddle had the edge 13.5-19 cm ahead of the heel, and half a step does not bring the heel
+past it), resting on its heel and the edge. What the robot senses there: the re-placed foot's
+heel sensor on, its heel-first arc stopped, its toe finding no ground (``ARC_BLOCKED_LAND_S``
+after the stop). Traced on ``(0.25, +8°), (0.55, -8°)`` (the walker's state against the
+plant's truth): the heel 6 cm before the edge, the rear foot lifted at the usual bound, and
+the front foot rolled over the edge in single support, +8° to -52° in 0.6 s. Holding the rear
+foot down longer does not help: servoed to its place in the front foot's frame, it props that
+foot up, and the COG stopped 1 cm before the edge for the whole 2 s wait.
+
+Such a landing is now flagged (``on_edge`` in the step record). The rear foot waits until the
+COG is ``EDGE_MARGIN_M`` (15 cm) ahead of that foot's heel, at most ``TRANSFER_MAX_S``, and
+once the COG is ``RELEASE_MARGIN_M`` ahead of that heel (over the foot) it is *released*: its
+position reference follows it (no position servo), and its velocity reference rises off the
+support plane at ``RELEASE_CLIMB_M_S``. The front foot then takes the weight, rolls over the
+edge onto the far plane while the rear foot leaves, and the inclinometer (item 2 above)
+re-anchors α_s during the swing (+7.8° -> -8.0° on the traced ground, which now walks). The
+robot never locates the edge; it lets the weight find it.
+
+When the edge is far ahead of the heel the foot carries the COG without rolling, and the
+released COG stops short of the bound: traced on ``(0.3, +6°), (0.7, -9°)`` (issue 13's own
+up-then-down ground), the heel 10.8 cm before the edge, the hip reached the edge in 0.6 s and
+stayed there for the rest of the 2 s wait on one foot; the swing then began with the COG on
+the edge, the foot rolled 0.8 s into it with the swing foot far behind, and the robot fell at
+step 6. So a released wait also ends once the COG has advanced less than ``EDGE_STALL_M`` in
+``EDGE_STALL_S`` (the clock runs only while the COG is past the release bound, so that a rear
+foot still propping is never hurried): that foot is an ordinary support, and the rear foot
+swings. 0.5 s was chosen against 0.3 s on three ridges (0.3 s lost ``(0.25, +10°), (0.55,
+-6°)``), then checked on the screen and ``val`` (below).
+
+Why the heel bound. Released at once (the COG wherever it is), the sweep's ridges walked as well,
+but at faster gaits (``val``, T 1.0-3.0 s) the hand-tuned gains fell from 0.59 to 0.48: at
+T = 1.76 s on -9.5° from 0.33 m the re-placed foot's heel was 1.4 cm before the edge with the
+COG behind it at the swap, the rear foot (released) yielded when the robot rocked back onto
+it, and the front foot pitched back 44°. Held until the COG is over the front heel, the rear
+foot props it as before. The bound was chosen on the sweep's ridges (``benchmarks/
+ridge_screen.py``) and ``val`` together, COG ahead of the heel by (ridges of 45, ``val``):
+-∞ (at once) 38, 0.48; -6 cm 38, 0.51; -3 cm 38, 0.51; **0 cm 38, 0.62**; +1 cm 35, 0.65;
++3 cm 28, 0.63 (main before this: 23, 0.59); all without the stall rule (above), which
+took 0 cm to 41, 0.63. Re-engaging the servo when the released foot
+touches again (a rock back) instead does not discriminate: on the ridges the released foot
+touches again too, and they fell as before (22/45).
+
+Measured (``python benchmarks/slope_range.py --sweep``, 20.5 min, nothing else running):
+ridges 23/45 -> 41/45 (+4/-4, +8/-8, +10/-6 and +6/-10 9/9 each; +12/-12 5/9), -13 to -15°
+131/132 -> 132/132, -20° 9/44 -> 29/44, everything else unchanged (-3 to -12° 440/440, uphill
+527/528, +30° 41/44, valleys 45/45, steepening downslopes 36/36). Without the stall rule the
+same sweep gave ridges 38/45 and -13 to -15° 128/132. On grounds the sweep does not walk
+(``ridge_screen.py --validation``) ridges 17/49 -> 41/49, downslopes 44/44, uphills 62/66;
+``val``'s hand-tuned success 0.59 -> 0.63. Flat and paper-case torques are bit-identical
+(``benchmarks/torque_trace.py``); -7.18° is not (a re-placement there straddles again: its
+landings within 0.09°). What still falls: four of +12° then -12° (a 24° edge: released, the
+robot pitches over the far foot's toe).
 
 Noisy touch sensors: the debounce
 ---------------------------------
@@ -247,6 +293,7 @@ class StepRecord:
     support: int  # the leg that lands and becomes the support (0 left, 1 right)
     arc_blocked: bool = False
     replaced: bool = False  # it first straddled a ridge, and was lifted and set down further on
+    on_edge: bool = False  # ... and straddled again: it rested on the edge, the rear foot released
 
 
 def _state(index: int, doc: str, kind=float):
@@ -331,7 +378,8 @@ class Walker:
                 first_contact=gait.FIRST_CONTACT[int(s[State.rec_first])],
                 heel_strike_deg=math.degrees(s[State.rec_heel_strike]),
                 estimate_deg=math.degrees(s[State.rec_est]), support=int(s[State.rec_support]),
-                arc_blocked=bool(s[State.rec_blocked]), replaced=bool(s[State.rec_replaced])))
+                arc_blocked=bool(s[State.rec_blocked]), replaced=bool(s[State.rec_replaced]),
+                on_edge=bool(s[State.rec_on_edge])))
         return tau
 
     # --- what the controller believes (read from its state) ---------------------------------
