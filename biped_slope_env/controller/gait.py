@@ -306,10 +306,10 @@ def _double_support(t, q, qd, perm, w, kin, mv, all_four_on):
         long_step = -kin.pts[7, 0] > TRANSFER_STANCE_M
         margin = TRANSFER_MARGIN_M if long_step else TRANSFER_SHORT_MARGIN_M
         ca = math.cos(s[State.alpha])
-        s[State.release_x] = (RELEASE_MARGIN_M - cfg[Cfg.heel_m]) * ca
         if s[State.on_edge] > 0:
             margin = max(margin, EDGE_MARGIN_M)
             s[State.release] = 1.0
+            s[State.release_x] = (RELEASE_MARGIN_M - cfg[Cfg.heel_m]) * ca
             s[State.stall_x] = kin.cog[0]
             s[State.stall_t] = t
         w.targets[Target.sx_min] = (margin - cfg[Cfg.heel_m]) * ca
@@ -389,7 +389,9 @@ def _single_support(t, qd, perm, w, kin, mv, sw_toe, sw_heel, sp_toe, sp_heel):
                     s[State.stall_x] = kin.cog[0]
                     s[State.stall_t] = t
                 elif t - s[State.stall_t] > EDGE_STALL_S:
-                    # released, the COG stopped short of the bound: no roll is coming
+                    # released, the COG stopped short of the bound: no roll is coming. The
+                    # bound drops to the COG (the wait ends; should the COG sag back, the rear
+                    # foot, servoed again, waits for it as in an ordinary transfer)
                     s[State.release] = 0.0
                     targets[Target.sx_min] = kin.cog[0]
             if s[State.release] > 0 and kin.cog[0] > s[State.release_x]:
@@ -443,7 +445,7 @@ def _single_support(t, qd, perm, w, kin, mv, sw_toe, sw_heel, sp_toe, sp_heel):
             s[State.phase] = SWING
             return
         # a re-placed foot straddling again: it rests on the edge
-        _touchdown(t, s, th, not other_end and arc[Arc.sense] < 0)
+        _touchdown(t, s, th, not other_end and arc[Arc.sense] < 0 and s[State.replaced] > 0)
         return
     x, y, th_ref, xd, yd, thd, xdd, ydd, thdd = arc_reference(arc, t)
     lifted = ((s[State.sp_arc_toe] > 0 and not sp_toe)

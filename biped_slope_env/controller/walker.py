@@ -91,7 +91,7 @@ Measured (``python benchmarks/slope_range.py --sweep``, 1578 grounds, the README
 - valleys 45/45, steepening downslopes 36/36.
 
 Ridges after an uphill do not: 12/45, was 19/45. When the two angles differ by 16° or more,
-33 of 36 fall (17/45 with the weight transfer below, 23/45 with the stopped arc, 38/45 with
+33 of 36 fall (17/45 with the weight transfer below, 23/45 with the stopped arc, 41/45 with
 the rear foot released, "The foot on the edge").
 Tried and rejected on the way (README, issue 13's note):
 - holding the COG behind a straddling foot's sole point: the hip runs back as the swing leg
