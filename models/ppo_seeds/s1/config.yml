@@ -1,9 +1,9 @@
 args:
-  out: /work/main/runs/sweep_step/s0
+  out: /work/main/runs/sweep_step/s1
   timesteps: 24000
   n_envs: 1
-  seed: 0
-  config: /work/main/runs/sweep_step/s0.yml
+  seed: 1
+  config: /work/main/runs/sweep_step/s1.yml
   resume: false
   eval_set: val
   eval_freq: 3000
@@ -15,7 +15,7 @@ args:
 n_envs: 1
 total_timesteps: 24000
 timesteps_run_to: 24064
-config_file: /work/main/runs/sweep_step/s0.yml
+config_file: /work/main/runs/sweep_step/s1.yml
 config:
   n_envs: 2
   n_timesteps: 30000
@@ -88,7 +88,7 @@ versions:
   numba: 0.68.1
   stable-baselines3: 2.9.2
   torch: 2.13.0+cpu
-command: python train.py --config /work/main/runs/sweep_step/s0.yml --seed 0 --out
-  /work/main/runs/sweep_step/s0 --n-envs 1 --no-progress --timesteps 24000 --eval-freq
+command: python train.py --config /work/main/runs/sweep_step/s1.yml --seed 1 --out
+  /work/main/runs/sweep_step/s1 --n-envs 1 --no-progress --timesteps 24000 --eval-freq
   3000 --eval-episodes 43 --action-offset /work/main/models/constant_strat.json --checkpoint-freq
   3000
