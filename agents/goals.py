@@ -110,8 +110,12 @@ def main(argv=None) -> int:
     names = {e["policy"] for e in episodes}
     if args.policy not in names:
         raise SystemExit(f"error: no policy {args.policy!r}; there are: {', '.join(sorted(names))}")
-    r = check(episodes, args.policy, json.loads(pathlib.Path(args.oracle).read_text()),
-              args.learned)
+    try:
+        oracle = json.loads(pathlib.Path(args.oracle).read_text())
+    except FileNotFoundError:
+        raise SystemExit(f"error: no oracle at {args.oracle} (run python -m agents.oracle "
+                         "first)") from None
+    r = check(episodes, args.policy, oracle, args.learned)
     text = markdown(r)
     print(text)
     if args.out:
