@@ -40,20 +40,37 @@ def _eval_dict(text: str, key: str) -> dict:
     return value
 
 
-def _wrapper(spec, path) -> str | None:
-    """rl-zoo's ``env_wrapper`` (one class path, no arguments), checked to import."""
+def _wrapper(spec, path) -> list | None:
+    """rl-zoo's ``env_wrapper``, as a list of ``[module.Class, kwargs]``, each checked to import
+    and to take its arguments. The zoo's three forms: one class path; a one-key mapping
+    ``{module.Class: {arg: value}}``; or a list of either (applied in order, innermost first)."""
     if spec is None:
         return None
     import importlib
+    import inspect
 
-    if not isinstance(spec, str) or "." not in spec:
-        raise ValueError(f"{path}: env_wrapper must be one 'module.Class' path, got {spec!r}")
-    module, _, name = spec.rpartition(".")
-    try:
-        getattr(importlib.import_module(module), name)
-    except (ImportError, AttributeError):
-        raise ValueError(f"{path}: env_wrapper {spec!r} does not import") from None
-    return spec
+    out = []
+    for item in spec if isinstance(spec, list) else [spec]:
+        if isinstance(item, dict) and len(item) == 1:
+            (name, kwargs), = item.items()
+            kwargs = {} if kwargs is None else kwargs
+        else:
+            name, kwargs = item, {}
+        if not isinstance(name, str) or "." not in name or not isinstance(kwargs, dict):
+            raise ValueError(f"{path}: env_wrapper must be 'module.Class', "
+                             f"{{'module.Class': {{arg: value}}}} or a list of these, "
+                             f"got {item!r}")
+        module, _, cls = name.rpartition(".")
+        try:
+            wrapper = getattr(importlib.import_module(module), cls)
+        except (ImportError, AttributeError):
+            raise ValueError(f"{path}: env_wrapper {name!r} does not import") from None
+        try:
+            inspect.signature(wrapper).bind(None, **kwargs)
+        except TypeError as e:
+            raise ValueError(f"{path}: env_wrapper {name!r}: {e}") from None
+        out.append([name, dict(kwargs)])
+    return out
 
 
 def load_config(path: str | pathlib.Path = DEFAULT_CONFIG, env_id: str = ENV_ID) -> dict:
@@ -127,9 +144,10 @@ def make_vec_env(env_kwargs: dict, n_envs: int, seed: int, normalize: dict | Non
     """Vectorized, monitored (and normalized) BipedSlope-v0 envs, each seeded ``seed + i``;
     with ``action_offset``, the policy acts as a residual around that fixed action; with
     ``suite`` (a list of ``EpisodeSpec``), every env replays those episodes in order
-    (``benchmark.suite_env.SuiteEnv``), whatever the seed; ``env_wrapper`` ("module.Class",
-    a config's rl-zoo key) wraps each env first; ``privileged`` appends the true conditions for
-    an asymmetric critic (``agents.privileged``)."""
+    (``benchmark.suite_env.SuiteEnv``), whatever the seed; ``env_wrapper`` (a config's rl-zoo
+    key, as ``load_config`` lists it: ``[module.Class, kwargs]`` pairs) wraps each env first;
+    ``privileged`` appends the true conditions for an asymmetric critic (``agents.privileged``).
+    """
     from stable_baselines3.common.env_util import make_vec_env as sb3_make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
@@ -199,8 +217,9 @@ def _wrap_env(env, offset=None, suite=None, env_wrapper=None, privileged=False):
     if env_wrapper is not None:
         import importlib
 
-        module, _, name = env_wrapper.rpartition(".")
-        env = getattr(importlib.import_module(module), name)(env)
+        for name, kwargs in [[env_wrapper, {}]] if isinstance(env_wrapper, str) else env_wrapper:
+            module, _, cls = name.rpartition(".")
+            env = getattr(importlib.import_module(module), cls)(env, **kwargs)
     if suite is not None:
         from biped_slope_env.benchmark.suite_env import SuiteEnv
 

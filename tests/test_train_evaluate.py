@@ -49,6 +49,27 @@ def test_shipped_config_parses():
     assert cfg["normalize"]["norm_obs"] is True
 
 
+def test_env_wrapper_takes_arguments_in_the_zoos_form(tmp_path):
+    """``{module.Class: {arg: value}}`` (rl-zoo's form) reaches the wrapper: a config can
+    oversample the change courses; a misspelt argument is a one-line error at load time."""
+    from agents.ppo import _wrap_env
+    from biped_slope_env.env import BipedSlopeEnv
+
+    raw = yaml.safe_load((ROOT / "agents" / "ppo_step.yml").read_text())
+    name = raw["BipedSlope-v0"]["env_wrapper"]
+    raw["BipedSlope-v0"]["env_wrapper"] = {name: {"change_fraction": 1.0}}
+    path = tmp_path / "c.yml"
+    path.write_text(yaml.safe_dump(raw))
+    cfg = load_config(path)
+    env = _wrap_env(BipedSlopeEnv(**cfg["env_kwargs"]), env_wrapper=cfg["env_wrapper"])
+    cells = {env.reset(seed=seed)[1]["episode_cell"] for seed in range(4)}
+    assert cells == {"change"}  # the default draws one in eight
+    raw["BipedSlope-v0"]["env_wrapper"] = {name: {"change_fractoin": 1.0}}
+    path.write_text(yaml.safe_dump(raw))
+    with pytest.raises(ValueError, match="change_fractoin"):
+        load_config(path)
+
+
 def test_a_few_hundred_ppo_steps_save_a_model_that_evaluate_loads(tiny_run, tmp_path):
     for name in ("model.zip", "vecnormalize.pkl", "best_model.zip", "best_vecnormalize.pkl",
                  "config.yml", "summary.json"):
