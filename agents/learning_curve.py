@@ -56,9 +56,12 @@ def main(argv=None) -> int:
                                                      *(f"sweep:{d}" for d in args.sweep)])]
     if not runs:
         ap.error("give run folders or --sweep")
+    # a run's label: its folder's name, or parent/name where two sweeps share trial names
+    short = [r.name for r in runs]
+    labels = [f"{r.parent.name}/{r.name}" if short.count(r.name) > 1 else r.name for r in runs]
     fig, axes = plt.subplots(1, 3, figsize=(15, 3.6))
-    for i, run in enumerate(runs):
-        name = f"{run.name}: " if len(runs) > 1 else ""
+    for i, (run, label) in enumerate(zip(runs, labels, strict=True)):
+        name = f"{label}: " if len(runs) > 1 else ""
         s, v = read_scalars(run, "rollout/ep_rew_mean")
         axes[0].plot(s, v, color=f"C{i}", label=f"{name}training episodes (mean of last 100)")
         ev = run / "evaluations.npz"
@@ -67,12 +70,12 @@ def main(argv=None) -> int:
             r = data["results"]
             axes[0].errorbar(data["timesteps"], r.mean(axis=1), yerr=r.std(axis=1), fmt="o--",
                              color=f"C{i}", capsize=3,
-                             label=f"{name}held-out val set (deterministic)")
+                             label=f"{name}val (the selection subset, deterministic)")
             if "successes" in data and data["successes"].size:
                 axes[2].plot(data["timesteps"], data["successes"].mean(axis=1), "o-",
-                             color=f"C{i}", label=run.name)
+                             color=f"C{i}", label=label)
         s, v = read_scalars(run, "rollout/ep_len_mean")
-        axes[1].plot(s, v, color=f"C{i}", label=run.name)
+        axes[1].plot(s, v, color=f"C{i}", label=label)
     axes[0].set_xlabel("env steps")
     axes[0].set_ylabel("episode return")
     axes[0].legend(fontsize=8)
@@ -86,7 +89,7 @@ def main(argv=None) -> int:
     axes[2].grid(alpha=0.3)
     if len(runs) > 1:
         axes[1].legend(fontsize=8)
-    fig.suptitle("PPO learning curves: " + ", ".join(r.name for r in runs))
+    fig.suptitle("PPO learning curves: " + ", ".join(labels))
     fig.tight_layout()
     out = pathlib.Path(args.out or runs[0] / "learning_curve.png")
     save_figure(fig, out, dpi=110)
