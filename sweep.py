@@ -33,6 +33,7 @@ import io
 import itertools
 import json
 import pathlib
+import re
 import sys
 
 import numpy as np
@@ -122,6 +123,10 @@ def trial_row(trial: dict, run: pathlib.Path) -> dict:
            "val_return": float("nan"), "best_at": 0, "evaluations": 0}
     if (run / "summary.json").exists():
         row["timesteps"] = json.loads((run / "summary.json").read_text())["timesteps"]
+    else:  # stopped before its summary: the steps its latest checkpoint holds
+        done = [int(m.group(1)) for ck in (run / "checkpoints").glob("ppo_*_steps.zip")
+                if (m := re.fullmatch(r"ppo_(\d+)_steps\.zip", ck.name))]
+        row["timesteps"] = max(done, default=0)
     if (run / "evaluations.npz").exists():
         with np.load(run / "evaluations.npz") as d:
             ret = d["results"].mean(axis=1)

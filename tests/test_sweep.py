@@ -22,6 +22,19 @@ def test_seeds_and_grid_make_one_trial_each():
         sweep.parse_seeds("zero")
 
 
+def test_a_stopped_trial_reports_the_steps_of_its_latest_checkpoint(tmp_path):
+    """An interrupted trial has no summary.json yet: its row says what its checkpoints hold
+    (what ``--resume`` continues from), not 0."""
+    from sweep import trial_row
+
+    (tmp_path / "checkpoints").mkdir()
+    for n in (3000, 6000):
+        (tmp_path / "checkpoints" / f"ppo_{n}_steps.zip").write_bytes(b"")
+    (tmp_path / "checkpoints" / "ppo_vecnormalize_9000_steps.pkl").write_bytes(b"")
+    row = trial_row({"trial": "s2", "seed": 2, "overrides": {}}, tmp_path)
+    assert row["timesteps"] == 6000
+
+
 def test_a_two_trial_sweep_runs_gathers_and_evaluates(tmp_path):
     raw = yaml.safe_load((ROOT / "agents" / "ppo.yml").read_text())
     raw["BipedSlope-v0"].update(n_envs=1, n_steps=64, batch_size=32, n_epochs=1)
