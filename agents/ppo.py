@@ -217,7 +217,7 @@ def _wrap_env(env, offset=None, suite=None, env_wrapper=None, privileged=False):
     if env_wrapper is not None:
         import importlib
 
-        for name, kwargs in [[env_wrapper, {}]] if isinstance(env_wrapper, str) else env_wrapper:
+        for name, kwargs in env_wrapper:  # load_config's [module.Class, kwargs] pairs
             module, _, cls = name.rpartition(".")
             env = getattr(importlib.import_module(module), cls)(env, **kwargs)
     if suite is not None:
