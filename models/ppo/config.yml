@@ -1,21 +1,21 @@
 args:
-  out: /work/main/runs/sweep_step/s0
-  timesteps: 24000
+  out: runs/sweep_step30k/s2
+  timesteps: 30000
   n_envs: 1
-  seed: 0
-  config: /work/main/runs/sweep_step/s0.yml
-  resume: false
+  seed: 2
+  config: runs/sweep_step30k/s2.yml
+  resume: true
   eval_set: val
   eval_freq: 3000
   eval_episodes: 43
   checkpoint_freq: 3000
-  action_offset: /work/main/models/constant_strat.json
-  no_progress: true
+  action_offset: models/constant_strat.json
+  no_progress: false
   log_every_s: 60.0
 n_envs: 1
-total_timesteps: 24000
-timesteps_run_to: 24064
-config_file: /work/main/runs/sweep_step/s0.yml
+total_timesteps: 30000
+timesteps_run_to: 30064
+config_file: runs/sweep_step30k/s2.yml
 config:
   n_envs: 2
   n_timesteps: 30000
@@ -40,7 +40,10 @@ config:
     norm_obs: true
     norm_reward: false
     gamma: 0.99
-  env_wrapper: biped_slope_env.benchmark.suite_env.StratifiedTrainEnv
+  env_wrapper:
+  - - biped_slope_env.benchmark.suite_env.StratifiedTrainEnv
+    - {}
+  privileged_critic: false
   hyperparams:
     n_steps: 128
     batch_size: 64
@@ -88,7 +91,10 @@ versions:
   numba: 0.68.1
   stable-baselines3: 2.9.2
   torch: 2.13.0+cpu
-command: python train.py --config /work/main/runs/sweep_step/s0.yml --seed 0 --out
-  /work/main/runs/sweep_step/s0 --n-envs 1 --no-progress --timesteps 24000 --eval-freq
-  3000 --eval-episodes 43 --action-offset /work/main/models/constant_strat.json --checkpoint-freq
-  3000
+command: python train.py --out runs/sweep_step30k/s2 --resume --timesteps 30000 --config
+  runs/sweep_step30k/s2.yml --seed 2 --n-envs 1 --eval-freq 3000 --eval-episodes 43
+  --checkpoint-freq 3000 --action-offset models/constant_strat.json
+earlier_commands:
+- python train.py --config /work/main/runs/sweep_step30k/s2.yml --seed 2 --out /work/main/runs/sweep_step30k/s2
+  --n-envs 1 --no-progress --timesteps 30000 --eval-freq 3000 --eval-episodes 43 --action-offset
+  /work/main/models/constant_strat.json --checkpoint-freq 3000
