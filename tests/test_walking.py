@@ -128,6 +128,14 @@ def test_on_a_steep_uphill_the_rear_foot_waits_for_the_cog(segments):
     _walks_course(segments, 10)
 
 
+def test_a_robot_rocking_back_onto_the_landed_heel_ends_double_support_and_walks():
+    """+25 deg from 0.38 m fell at step 9: after a toe-first landing the damped double support
+    rocked back onto the landed foot's heel alone (its toe and the rear foot off), then off that
+    foot too, and the swap found the new support touching nothing. Double support now ends once
+    the robot has stood on that heel alone for ``gait.ROCK_DEBOUNCE_S``."""
+    assert any(r.rocked_back for r in _walks_course(((0.38, 25.0),), 10))
+
+
 # ridges after an uphill that fell because the re-placed foot landed straddling again and, when
 # the rear foot lifted, rolled over the edge in single support: the rear foot is now released
 # (no position servo) once the COG is over that foot's heel, and the front foot rolls onto the

@@ -80,6 +80,11 @@ RELEASE_CLIMB_M_S = 0.2 / 3.0  # [m/s]
 # the edge is far enough ahead for that foot to carry it unrolled, and the rear foot swings
 EDGE_STALL_S = 0.5  # [s]
 EDGE_STALL_M = 0.01  # [m]
+# double support ends early once the robot has stood on the landed foot's heel alone (its toe and
+# the rear foot off) for ROCK_DEBOUNCE_S with that foot rolled back ROLL_BACK_RAD against the rear
+# one since touchdown: it is rocking back, and only the servo can stop that (walker.py, "Rocking
+# back in double support")
+ROLL_BACK_RAD = math.radians(2.0)
 
 # phases (walker.Phase)
 SETTLE, SWING, ARC, DOUBLE = 0, 1, 2, 3
@@ -99,7 +104,7 @@ State = fields("State", (
     "heel_strike", "t_land", "first", "arc_blocked",  # Eq. 19 at touchdown, its time, first contact
     # the last landing (read by Walker into a StepRecord)
     "rec_step", "rec_t_land", "rec_first", "rec_heel_strike", "rec_est", "rec_support",
-    "rec_blocked", "rec_replaced", "rec_on_edge",
+    "rec_blocked", "rec_replaced", "rec_on_edge", "rec_rocked_back",
     "replaced", "replace_t0", "replace_x0", "replace_y0",  # a re-placement: done, start, from
     "pivot_t",  # ARC: the last time the touching end (the arc's pivot) was on [s]
     "transfer_lower",  # how far the COG is lowered while the rear foot waits (weight transfer) [m]
@@ -107,6 +112,7 @@ State = fields("State", (
     "release",  # the rear foot waits released (the landed foot rests on an edge) ...
     "release_x",  # ... once the COG is past this, RELEASE_MARGIN_M ahead of its heel [m]
     "stall_x", "stall_t",  # ... where the released COG last advanced EDGE_STALL_M, and when
+    "heel_alone_t",  # DOUBLE: the last time the robot was not rocking back on the landed heel [s]
 ))
 # the touch sensors (physical order): debounced state (1.0 on), and ticks in a row each raw
 # reading has disagreed with it
@@ -246,7 +252,8 @@ def gait_tick(t, q, qd, touch, ws, perm, out):
     if phase == SETTLE or phase == DOUBLE:
         hold = True
         landed = _double_support(t, q, qd, perm, w, kin, mv,
-                                 sw_toe and sw_heel and sp_toe and sp_heel)
+                                 sw_toe and sw_heel and sp_toe and sp_heel,
+                                 sw_heel and not (sw_toe or sp_toe or sp_heel))
     else:
         hold = False
         _single_support(t, qd, perm, w, kin, mv, sw_toe, sw_heel, sp_toe, sp_heel)
@@ -280,8 +287,9 @@ def _debounce(touch, threshold, need, tb):
 
 # --- phases -----------------------------------------------------------------------------------
 @njit(cache=True, inline="always")
-def _double_support(t, q, qd, perm, w, kin, mv, all_four_on):
-    """SETTLE and DOUBLE: joints damped; the estimate refined (Eq. 19); then the next swing."""
+def _double_support(t, q, qd, perm, w, kin, mv, all_four_on, heel_alone):
+    """SETTLE and DOUBLE: joints damped; the estimate refined (Eq. 19); then the next swing,
+    early if the robot rocks back onto the landed foot's heel alone (``heel_alone``)."""
     s, cfg = w.state, w.cfg
     phase = int(s[State.phase])
     duration = cfg[Cfg.settle_s] if phase == SETTLE else cfg[Cfg.double_s]
@@ -290,11 +298,16 @@ def _double_support(t, q, qd, perm, w, kin, mv, all_four_on):
         if all_four_on:  # both soles flat: the relative angle is the ground's
             s[State.est_sum] += slope_from_foot_angle(kin.th[6])
             s[State.est_n] += 1
-    if elapsed < duration:
+    rolled = slope_from_foot_angle(kin.th[6]) - s[State.heel_strike]
+    if phase != DOUBLE or not heel_alone or rolled < ROLL_BACK_RAD:
+        s[State.heel_alone_t] = t
+    rocking_back = t - s[State.heel_alone_t] > ROCK_DEBOUNCE_S
+    if elapsed < duration and not rocking_back:
         return False
     landed = phase == DOUBLE
     if landed:
         _land(s)
+        s[State.rec_rocked_back] = 1.0 if rocking_back else 0.0
     s[State.phase] = SWING
     s[State.t_phase] = t
     chain_kinematics(s[State.alpha], q, qd, int(s[State.support]), perm, w.sign, mv, kin)
@@ -544,3 +557,4 @@ def _touchdown(t, s, th, on_edge):
     s[State.t_land] = t
     s[State.phase] = DOUBLE
     s[State.t_phase] = t
+    s[State.heel_alone_t] = t

@@ -12,8 +12,10 @@ One step (support leg fixed, the other leg swings):
 ``DOUBLE``    Both ends of the swing foot touch: the slope estimate is the foot's angle
               (Eq. 19) refined while the foot settles; joints are damped (no position servo
               pushing on the closed chain: a DOB holding a grounded foot winds up). After
-              ``double_support_s`` the roles swap; the landed foot becomes the base with
-              α_s = its estimate, and the next step's reference is rotated by it (Eq. 20).
+              ``double_support_s`` (earlier if the robot rocks back onto the landed heel
+              alone, "Rocking back in double support") the roles swap; the landed foot
+              becomes the base with α_s = its estimate, and the next step's reference is
+              rotated by it (Eq. 20).
 
 The controller's own frame has its origin at the support sole point, x forward and y up as it
 believes them (its only notion of "up" is the chain of encoder angles from a support foot
@@ -153,6 +155,43 @@ on uphills the sweep does not walk (``benchmarks/ridge_screen.py --validation``:
 and +24°) it is close to neutral, 61/66 -> 62/66 (five gained, four lost).
 On flat ground and the paper's case the COG is ahead of that bound at every swap, so their
 torques stay bit-identical.
+
+Rocking back in double support
+------------------------------
+The wait for the COG mends a new support that takes the weight on its heel; it cannot mend one
+that has already left the ground. Traced on +25° from 0.38 m (per tick, the walker against the
+plant's truth), which fell at step 9: the swing foot lands toe-first, its heel comes down, and
+in the damped double support the robot rocks back. The rear foot stands on its toe and lifts,
+the landed foot's toe lifts, and for 70 ms the robot stands on the landed foot's heel alone
+(its pitch 25° -> 30°); then that heel lifts too and the robot falls back onto the rear heel.
+At the swap the new support touches nothing, the swing begins with the robot on the other
+foot's heel, and it falls backward ("torso tilted"). No joint is servoed in double support
+(every one is damped, and the rear ankle's DOB runs with the foot's inertia alone,
+``command.py``), so nothing resists the roll.
+
+What the robot senses: the landed foot's heel sensor on, its toe sensor off, both rear sensors
+off. Double support now ends once that has lasted ``ROCK_DEBOUNCE_S`` with the landed foot
+rolled back ``ROLL_BACK_RAD`` against the rear foot (below, and why): the roles swap
+early (the estimate is the touchdown's, Eq. 19, when the window at the end of double support
+has not begun), and the swing's weight transfer servoes the COG forward over the new support
+before the rear foot lifts (the wait above). Its ankle, now the chain's base, pushes the shank
+forward, and the reaction brings the toe back down. Flagged as ``rocked_back`` in the step
+record.
+
+With the first version (heel alone for ``ROCK_DEBOUNCE_S``, nothing else) the full sweep
+walked +25° from 0.38 m but lost +22.5° from 0.25 m, where the rule fired 40 ms into a double
+support that began with the rear foot already nearly off and the landed foot not yet rolled
+(0.8° against the rear foot); the normal 0.3 s double support recovers there. This version
+also needs the landed foot to have rolled back ``ROLL_BACK_RAD`` (2°) against the rear foot
+since touchdown (the encoders' Eq. 19 angle against the touchdown's): the robot is rocking,
+not merely standing on that heel for a moment.
+
+Measured (``python benchmarks/slope_range.py --sweep``, 1578 grounds, 24.6 min on 2 cores):
+uphill +3 to +25° from every start 527/528 -> **528/528** (+25° from 0.38 m walks; the rule
+fires there at steps 6 and 9), every other row unchanged (downslopes 440/440 and 132/132,
+-20° 29/44, +30° 41/44, ridges 41/45, valleys 45/45, steepening 36/36); 28 grounds' numbers
+moved (19 of them -17.5 and -20° downslopes). Flat, the paper's case, -7.18° and the env
+episodes of ``benchmarks/torque_trace.py`` are bit-identical: no landing there trips it.
 
 The pivot lifts: an arc that turns about an edge
 -------------------------------------------------
@@ -294,6 +333,7 @@ class StepRecord:
     arc_blocked: bool = False
     replaced: bool = False  # it first straddled a ridge, and was lifted and set down further on
     on_edge: bool = False  # ... and straddled again: it rested on the edge, the rear foot released
+    rocked_back: bool = False  # double support ended early: the robot rocked back onto its heel
 
 
 def _state(index: int, doc: str, kind=float):
@@ -379,7 +419,8 @@ class Walker:
                 heel_strike_deg=math.degrees(s[State.rec_heel_strike]),
                 estimate_deg=math.degrees(s[State.rec_est]), support=int(s[State.rec_support]),
                 arc_blocked=bool(s[State.rec_blocked]), replaced=bool(s[State.rec_replaced]),
-                on_edge=bool(s[State.rec_on_edge])))
+                on_edge=bool(s[State.rec_on_edge]),
+                rocked_back=bool(s[State.rec_rocked_back])))
         return tau
 
     # --- what the controller believes (read from its state) ---------------------------------
