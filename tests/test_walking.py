@@ -132,7 +132,8 @@ def test_a_robot_rocking_back_onto_the_landed_heel_ends_double_support_and_walks
     """+25 deg from 0.38 m fell at step 9: after a toe-first landing the damped double support
     rocked back onto the landed foot's heel alone (its toe and the rear foot off), then off that
     foot too, and the swap found the new support touching nothing. Double support now ends once
-    the robot has stood on that heel alone for ``gait.ROCK_DEBOUNCE_S``."""
+    the robot has stood on that heel alone for ``gait.ROCK_DEBOUNCE_S`` with the foot rolled back
+    ``gait.ROLL_BACK_RAD`` since touchdown."""
     assert any(r.rocked_back for r in _walks_course(((0.38, 25.0),), 10))
 
 

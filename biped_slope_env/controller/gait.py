@@ -294,12 +294,13 @@ def _double_support(t, q, qd, perm, w, kin, mv, all_four_on, heel_alone):
     phase = int(s[State.phase])
     duration = cfg[Cfg.settle_s] if phase == SETTLE else cfg[Cfg.double_s]
     elapsed = t - s[State.t_phase]
+    foot = slope_from_foot_angle(kin.th[6])  # the landed foot's angle (Eq. 19) [rad]
     if phase == DOUBLE and elapsed > duration - ESTIMATE_WINDOW_S:
         if all_four_on:  # both soles flat: the relative angle is the ground's
-            s[State.est_sum] += slope_from_foot_angle(kin.th[6])
+            s[State.est_sum] += foot
             s[State.est_n] += 1
-    rolled = slope_from_foot_angle(kin.th[6]) - s[State.heel_strike]
-    if phase != DOUBLE or not heel_alone or rolled < ROLL_BACK_RAD:
+    # rocking back: on the landed heel alone, that foot rolled back since touchdown
+    if phase != DOUBLE or not heel_alone or foot - s[State.heel_strike] < ROLL_BACK_RAD:
         s[State.heel_alone_t] = t
     rocking_back = t - s[State.heel_alone_t] > ROCK_DEBOUNCE_S
     if elapsed < duration and not rocking_back:

@@ -191,7 +191,9 @@ uphill +3 to +25° from every start 527/528 -> **528/528** (+25° from 0.38 m wa
 fires there at steps 6 and 9), every other row unchanged (downslopes 440/440 and 132/132,
 -20° 29/44, +30° 41/44, ridges 41/45, valleys 45/45, steepening 36/36); 28 grounds' numbers
 moved (19 of them -17.5 and -20° downslopes). Flat, the paper's case, -7.18° and the env
-episodes of ``benchmarks/torque_trace.py`` are bit-identical: no landing there trips it.
+episodes of ``benchmarks/torque_trace.py`` are bit-identical: no landing there trips it. The
+2° was chosen on the sweep's grounds; on uphills it does not walk (``ridge_screen.py
+--validation``: +21, +23.5, +24°) 62/66 -> 66/66, ridges and downslopes unchanged.
 
 The pivot lifts: an arc that turns about an edge
 -------------------------------------------------
