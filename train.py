@@ -45,6 +45,7 @@ import yaml
 
 from agents.ppo import (
     DEFAULT_CONFIG,
+    algo_class,
     atomic_checkpoint_callback,
     atomic_save_model,
     atomic_save_vecnormalize,
@@ -174,7 +175,6 @@ def main(argv=None) -> int:
 
 
 def _train(args, argv, run: dict) -> int:
-    from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import CallbackList
     from stable_baselines3.common.vec_env import VecNormalize
 
@@ -201,8 +201,8 @@ def _train(args, argv, run: dict) -> int:
             venv = VecNormalize.load(str(vn_path), venv)
             eval_env = VecNormalize.load(str(vn_path), eval_env)
             eval_env.training, eval_env.norm_reward = False, False
-        model = PPO.load(str(model_path), env=venv, device="cpu",
-                         tensorboard_log=str(out / "tb"))
+        model = algo_class(cfg["policy"]).load(str(model_path), env=venv, device="cpu",
+                                               tensorboard_log=str(out / "tb"))
         print(f"resuming {model_path} at {model.num_timesteps} steps")
     else:
         if cfg["normalize"] is not None:

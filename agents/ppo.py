@@ -4,7 +4,9 @@
   does, and ``env_kwargs`` (the training distribution);
 - ``make_vec_env``: ``SubprocVecEnv`` (started with ``workers.START_METHOD``, never ``fork``; or
   ``DummyVecEnv`` for one env) with ``Monitor``, wrapped in ``VecNormalize``;
-- ``make_model``: PPO that starts at the baseline (action mean near zero, small std);
+- ``make_model``: PPO that starts at the baseline (action mean near zero, small std); with
+  ``policy: MlpLstmPolicy`` sb3-contrib's ``RecurrentPPO`` (rl-zoo's ``ppo_lstm``), the
+  issue-15 memory lever (``algo_class``);
 - ``latest_save``, ``restore_evaluations``: what ``train.py --resume`` continues from;
 - atomic saves of models, statistics and checkpoints.
 """
@@ -109,20 +111,33 @@ def load_config(path: str | pathlib.Path = DEFAULT_CONFIG, env_id: str = ENV_ID)
     for k in ("learning_rate", "clip_range", "gamma", "gae_lambda", "ent_coef", "vf_coef"):
         if k in hyper:
             hyper[k] = float(hyper[k])
-    _check_hyperparams(path, hyper)
+    _check_hyperparams(path, hyper, cfg["policy"])
     cfg["hyperparams"] = hyper
     cfg["env_kwargs"] = {k: tuple(v) if isinstance(v, list) else v
                          for k, v in cfg["env_kwargs"].items()}
     return cfg
 
 
-def _check_hyperparams(path: pathlib.Path, hyper: dict) -> None:
+RECURRENT_POLICIES = ("MlpLstmPolicy",)  # policies that need sb3-contrib's RecurrentPPO
+
+
+def algo_class(policy: str):
+    """PPO, or sb3-contrib's RecurrentPPO for an LSTM policy (memory across decisions)."""
+    if policy in RECURRENT_POLICIES:
+        from sb3_contrib import RecurrentPPO
+
+        return RecurrentPPO
+    from stable_baselines3 import PPO
+
+    return PPO
+
+
+def _check_hyperparams(path: pathlib.Path, hyper: dict, policy: str = "MlpPolicy") -> None:
     """Unknown PPO arguments are a one-line error now, not a TypeError after start-up."""
     import inspect
 
-    from stable_baselines3 import PPO
-
-    known = set(inspect.signature(PPO.__init__).parameters) - {"self", "policy", "env"}
+    known = set(inspect.signature(algo_class(policy).__init__).parameters) - {
+        "self", "policy", "env"}
     unknown = sorted(set(hyper) - known)
     if unknown:
         raise ValueError(f"{path}: unknown PPO hyperparameter(s) {', '.join(unknown)}")
@@ -170,17 +185,16 @@ def make_vec_env(env_kwargs: dict, n_envs: int, seed: int, normalize: dict | Non
 
 
 def make_model(cfg: dict, venv, seed: int, tensorboard_log: str | None = None):
-    from stable_baselines3 import PPO
-
     policy = cfg["policy"]
+    algo = algo_class(policy)
     if cfg.get("privileged_critic"):
         if policy != "MlpPolicy":
             raise ValueError(f"privileged_critic needs policy 'MlpPolicy', not {policy!r}")
         from agents.privileged import AsymmetricActorCriticPolicy
 
         policy = AsymmetricActorCriticPolicy
-    return PPO(policy, venv, seed=seed, tensorboard_log=tensorboard_log, verbose=0,
-               device="cpu", **cfg["hyperparams"])
+    return algo(policy, venv, seed=seed, tensorboard_log=tensorboard_log, verbose=0,
+                device="cpu", **cfg["hyperparams"])
 
 
 def atomic_save_model(model, path: str | pathlib.Path) -> None:

@@ -4,7 +4,10 @@
 VecNormalize statistics beside it) or a model ``.zip``. It checks the model against the env's
 spaces, applies a residual run's ``action_offset.json``, and carries the settings that belong to
 the policy (``POLICY_ENV_KWARGS``: what it observes and how often it acts) from the run's
-``config.yml``. Loading an SB3 model unpickles it and runs its code: load only files you trust.
+``config.yml``. A RecurrentPPO model (sb3-contrib, ``policy: MlpLstmPolicy``) is recognised from
+its archive and loaded as such; its LSTM state is carried by whoever calls ``predict`` (the
+benchmark's episode loop does). Loading an SB3 model unpickles it and runs its code: load only
+files you trust.
 """
 
 from __future__ import annotations
@@ -59,12 +62,23 @@ def _policy_env_kwargs(folder: pathlib.Path) -> dict:
     return {k: env_kwargs[k] for k in POLICY_ENV_KWARGS if k in env_kwargs}
 
 
+def _algo(model_path: pathlib.Path):
+    """PPO, or RecurrentPPO when the archive's policy class is sb3-contrib's recurrent one."""
+    from agents.ppo import algo_class
+
+    try:
+        with zipfile.ZipFile(model_path) as z:
+            data = json.loads(z.read("data"))
+        module = data["policy_class"]["__module__"]
+    except (KeyError, ValueError, TypeError, zipfile.BadZipFile):
+        return algo_class("MlpPolicy")  # PPO.load gives the clear error below
+    return algo_class("MlpLstmPolicy" if "recurrent" in module else "MlpPolicy")
+
+
 class SB3Policy:
     """A saved PPO model with the observation normalization it was trained with."""
 
     def __init__(self, path: str) -> None:
-        from stable_baselines3 import PPO
-
         model_path, stats_path = _sb3_paths(pathlib.Path(path))
         self.env_kwargs = _policy_env_kwargs(model_path.parent)
         from biped_slope_env.env import CONTROLLER_OBS_SIZE, OBS_SIZE, STEP_OBS_SIZE
@@ -74,7 +88,7 @@ class SB3Policy:
         if not zipfile.is_zipfile(model_path):
             raise PolicyError(f"{model_path}: corrupted or not an SB3 model (not a zip archive)")
         try:
-            self.model = PPO.load(str(model_path), device="cpu")
+            self.model = _algo(model_path).load(str(model_path), device="cpu")
         except Exception as e:  # noqa: BLE001  (any unpickling failure means a bad file)
             raise PolicyError(f"{model_path}: cannot be loaded as an SB3 PPO model: {e}") from None
         shape = self.model.observation_space.shape

@@ -99,6 +99,38 @@ def test_oracle_comparison_joins_episodes_and_measures_the_headroom_recovered():
         compare({"heldout_records": recs}, episodes[1:])
 
 
+def test_oracle_round_three_leaves_the_single_constant_only_for_a_better_one():
+    """Round 3's pick: a tie on successes goes to the single constant, whatever the returns
+    (the first oracle's ties, broken by return, picked noise); one more success wins."""
+    import numpy as np
+
+    from agents.oracle import final_pick
+
+    def rows(ok, ret):
+        return np.array([[o, ret] for o in ok], dtype=float)
+
+    scores = {"other": rows([1] * 24, 200.0), "single": rows([1] * 24, 100.0)}
+    assert final_pick(scores, "single") == "single"
+    scores["single"][0, 0] = 0.0
+    assert final_pick(scores, "single") == "other"
+    scores["third"] = rows([1] * 23 + [0], 300.0)
+    assert final_pick(scores, "single") == "other"
+
+
+def test_oracle_round_three_finalists_are_the_round_two_leaders_and_the_single_constant():
+    from agents.oracle import SINGLE, finalists
+
+    single = [0.5] * 6
+    saved = {"round2": {"c": {"a": [[1, 9.0]] * 8, "b": [[1, 1.0]] * 8,
+                              "s": [[1, 0.0]] * 7 + [[0, 0.0]]}},
+             "round2_candidates": {"c": {"a": [0.1] * 6, "b": [0.2] * 6, "s": single}}}
+    assert list(finalists("c", saved, 0, single)) == ["a", "b", "s"]  # kept under its name
+    assert list(finalists("c", saved, 1, single)) == ["a", "b", "s"]
+    saved["round2_candidates"]["c"]["s"] = [0.3] * 6  # round 1 had dropped the single one
+    fin = finalists("c", saved, 0, single)
+    assert list(fin) == ["a", "b", SINGLE] and fin[SINGLE] == single
+
+
 def test_goal_check_on_a_known_case():
     """Two cells of 5 episodes and 5 change courses: the policy wins every 'a' episode that a
     contender loses, loses cell 'b' 0/5 against 5/5, and beats the oracle on the change

@@ -180,6 +180,42 @@ def test_evaluate_gives_a_model_the_observation_it_was_trained_with(tiny_config,
                           str(tmp_path / "res"), "--no-plots"]) == 0
 
 
+def test_a_recurrent_policy_keeps_its_memory_through_an_episode(tmp_path):
+    """agents/ppo_lstm.yml trains sb3-contrib's RecurrentPPO; evaluate.py loads it as such, and
+    the benchmark's episode loop hands each decision the LSTM state the previous one left
+    (an episode start only at the first), so the memory lever is not silently void."""
+    from sb3_contrib import RecurrentPPO
+
+    from biped_slope_env.benchmark import run_policy_episode
+    from biped_slope_env.benchmark.stratified import stratified_suite
+
+    raw = yaml.safe_load((ROOT / "agents" / "ppo_lstm.yml").read_text())
+    raw["BipedSlope-v0"].update(n_envs=1, n_steps=32, batch_size=16, n_epochs=2)
+    cfg = tmp_path / "lstm.yml"
+    cfg.write_text(yaml.safe_dump(raw))
+    out = tmp_path / "run"
+    assert train.main(["--timesteps", "32", "--n-envs", "1", "--out", str(out), "--config",
+                       str(cfg), "--eval-freq", "32", "--eval-episodes", "1",
+                       "--no-progress"]) == 0
+    policy = load_policy(str(out))
+    assert isinstance(policy.model, RecurrentPPO)
+
+    calls = []
+
+    class Spy:
+        def predict(self, obs, state=None, episode_start=None, deterministic=True):
+            action, new = policy.predict(obs, state, episode_start, deterministic)
+            calls.append((state, bool(episode_start[0]), new))
+            return action, new
+
+    run_policy_episode(Spy(), stratified_suite("val")[0], normalize_obs=policy.normalize_obs,
+                       env_kwargs=policy.env_kwargs)
+    assert len(calls) > 3
+    assert calls[0][0] is None and calls[0][1]
+    for (_, _, left), (given, start, _) in zip(calls[:-1], calls[1:], strict=True):
+        assert given is left and not start
+
+
 def test_paired_comparison_counts_discordant_episodes():
     from biped_slope_env.benchmark import paired_success
 

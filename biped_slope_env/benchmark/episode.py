@@ -38,9 +38,11 @@ def run_policy_episode(policy, spec: EpisodeSpec, normalize_obs=None, record: bo
                                                 "cog_err_m", "torso_deg")}
     sticks, frames = [], []
     total = 0.0
+    state, start = None, np.ones(1, dtype=bool)  # a recurrent policy's memory, carried along
     while True:
         o = obs if normalize_obs is None else normalize_obs(obs)
-        action, _ = policy.predict(o, deterministic=True)
+        action, state = policy.predict(o, state=state, episode_start=start, deterministic=True)
+        start = np.zeros(1, dtype=bool)
         obs, r, term, trunc, info = env.step(action)
         total += r
         p = sim.plant
