@@ -221,7 +221,6 @@ def confirm(cell_names: list[str], args, pool, saved: dict, save, single: list[f
     from tqdm import tqdm
 
     r3 = saved.setdefault("round3", {})
-    cand3 = saved.setdefault("round3_candidates", {})
     fin = {c: finalists(c, saved, args.margin, single) for c in cell_names}
     jobs, keys = [], []
     for c in cell_names:
@@ -236,7 +235,6 @@ def confirm(cell_names: list[str], args, pool, saved: dict, save, single: list[f
         res = list(tqdm(pool.map(_run, jobs), total=len(jobs), desc="oracle round 3"))
         for (c, n), r in zip(keys, res, strict=True):
             r3.setdefault(c, {}).setdefault(n, []).append(r)
-            cand3.setdefault(c, {})[n] = fin[c][n]
         save()
     picks = {}
     for c in cell_names:
@@ -246,6 +244,12 @@ def confirm(cell_names: list[str], args, pool, saved: dict, save, single: list[f
         picks[c] = dict(name=name, action=fin[c][name],
                         successes=int(scores[name][:, 0].sum()), n=len(scores[name]))
     return picks
+
+
+def extends(old: dict, config: dict) -> bool:
+    """Whether a search saved with settings ``old`` can go on under ``config``: every setting it
+    was made with is the same, and ``config`` may only add some (a third round)."""
+    return all(k in config and config[k] == v for k, v in old.items())
 
 
 def main(argv=None) -> int:
@@ -295,10 +299,7 @@ def main(argv=None) -> int:
     if args.round3 > 0:
         config.update(round3=args.round3, margin=args.margin, single=single)
     saved = json.loads(state_file.read_text()) if state_file.exists() else {}
-    old = saved.get("config", {})
-    # a two-round search may be extended by a third; any setting it was made with must match
-    if saved and (any(old.get(k) != v for k, v in old.items() if k in config)
-                  or set(old) - set(config)):
+    if saved and not extends(saved.get("config", {}), config):
         raise SystemExit(f"error: {state_file} was written with other settings; "
                          "remove it or pass the same ones")
     saved["config"] = config

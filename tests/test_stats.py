@@ -117,6 +117,17 @@ def test_oracle_round_three_leaves_the_single_constant_only_for_a_better_one():
     assert final_pick(scores, "single") == "other"
 
 
+def test_an_oracle_search_is_extended_by_a_third_round_but_not_mixed_with_other_settings():
+    from agents.oracle import extends
+
+    two = dict(members={"a": [0.0] * 6}, round1=3, round2=8, keep=3, perturb=3, sigma=0.3)
+    three = dict(two, round3=16, margin=0, single=[0.5] * 6)
+    assert extends(two, two) and extends(two, three) and extends(three, three)
+    assert not extends(two, dict(two, round2=10))
+    assert not extends(three, two)  # a third round is not silently dropped
+    assert not extends(three, dict(three, round3=24))
+
+
 def test_oracle_round_three_finalists_are_the_round_two_leaders_and_the_single_constant():
     from agents.oracle import SINGLE, finalists
 

@@ -164,15 +164,20 @@ def test_perturbed_episodes_are_independent_draws_and_exact_ones_are_not():
     assert hard[0].conditions["step_period_s"] == 1.0 and "friction" in hard[0].conditions
 
 
+def _train_briefly(config: pathlib.Path, out: pathlib.Path, steps: int) -> pathlib.Path:
+    """``steps`` decisions of train.py on one env, evaluated once at the end."""
+    assert train.main(["--timesteps", str(steps), "--n-envs", "1", "--out", str(out),
+                       "--config", str(config), "--eval-freq", str(steps),
+                       "--eval-episodes", "1", "--no-progress"]) == 0
+    return out
+
+
 def test_evaluate_gives_a_model_the_observation_it_was_trained_with(tiny_config, tmp_path):
     raw = yaml.safe_load(tiny_config.read_text())
     raw["BipedSlope-v0"]["env_kwargs"]["controller_obs"] = True
     cfg = tmp_path / "obs.yml"
     cfg.write_text(yaml.safe_dump(raw))
-    out = tmp_path / "run"
-    assert train.main(["--timesteps", "64", "--n-envs", "1", "--out", str(out), "--config",
-                       str(cfg), "--eval-freq", "64", "--eval-episodes", "1",
-                       "--no-progress"]) == 0
+    out = _train_briefly(cfg, tmp_path / "run", 64)
     policy = load_policy(str(out))
     assert policy.env_kwargs == {"controller_obs": True}
     assert policy.model.observation_space.shape == (42,)
@@ -193,10 +198,7 @@ def test_a_recurrent_policy_keeps_its_memory_through_an_episode(tmp_path):
     raw["BipedSlope-v0"].update(n_envs=1, n_steps=32, batch_size=16, n_epochs=2)
     cfg = tmp_path / "lstm.yml"
     cfg.write_text(yaml.safe_dump(raw))
-    out = tmp_path / "run"
-    assert train.main(["--timesteps", "32", "--n-envs", "1", "--out", str(out), "--config",
-                       str(cfg), "--eval-freq", "32", "--eval-episodes", "1",
-                       "--no-progress"]) == 0
+    out = _train_briefly(cfg, tmp_path / "run", 32)
     policy = load_policy(str(out))
     assert isinstance(policy.model, RecurrentPPO)
 
