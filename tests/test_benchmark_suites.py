@@ -209,6 +209,32 @@ def test_training_draws_every_kind_of_cell_but_never_a_val_or_heldout_episode():
     env.close()
 
 
+def test_training_can_draw_the_fast_gaits_more_often_without_changing_the_default_draws():
+    """``t_band_weights`` sets the odds of the static cells' T band (``agents/ppo_fast.yml``);
+    without it the draws are the random numbers they always were, and bad weights are a
+    one-line error."""
+    import collections
+
+    from biped_slope_env.benchmark.stratified import T_BANDS_S, _draw, cells, draw_episode
+
+    rng, n = np.random.default_rng(3), 4000
+    bands = collections.Counter(draw_episode(rng, 0.0, 0.0, (0.5, 0.35, 0.15)).cell.split("|")[1]
+                                for _ in range(n))
+    for band, p in zip(T_BANDS_S, (0.5, 0.35, 0.15), strict=True):
+        assert abs(bands[band] / n - p) < 0.03, (band, bands)
+    fast = draw_episode(np.random.default_rng(4), 0.0, 0.0, (1, 0, 0))
+    assert 1.0 <= fast.conditions["step_period_s"] <= 1.6
+    # the default: one integer for the cell, then the cell's own draw, as before the option
+    rng, ref = np.random.default_rng(5), np.random.default_rng(5)
+    grid = [c for c in cells() if "|" in c]
+    for _ in range(5):
+        ref.random()  # the change-course coin
+        assert draw_episode(rng, 0.0) == _draw(grid[int(ref.integers(len(grid)))], ref)
+    for bad in ((1, 1), (1, -1, 1), (0, 0, 0), (1, float("nan"), 1)):
+        with pytest.raises(ValueError, match="t_band_weights"):
+            draw_episode(np.random.default_rng(0), 0.0, 0.0, bad)
+
+
 def test_the_shipped_policy_walks_where_the_best_fixed_gains_fall():
     """``models/ppo``, loaded as ``evaluate.py`` loads it (its VecNormalize statistics, action
     offset and observation settings), walks a ``val`` ridge at T = 1.11 s with a payload on

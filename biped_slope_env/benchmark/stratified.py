@@ -48,7 +48,7 @@ from .suites import EpisodeSpec
 
 __all__ = ["FAMILIES", "T_BANDS_S", "PAYLOAD_BANDS_KG", "FRICTION", "ROLE_SEEDS", "COURSE_STEPS",
            "CHANGE", "PATCH", "PATCH_FRICTION", "cells", "stratified_suite", "cell_of",
-           "draw_episode"]
+           "draw_episode", "band_weights"]
 
 FAMILIES = ("flat", "up", "down", "ridge", "valley", "multi", "steep")
 T_BANDS_S = {"T1.0-1.6": (1.0, 1.6), "T1.6-2.3": (1.6, 2.3), "T2.3-3.0": (2.3, 3.0)}
@@ -145,16 +145,38 @@ def stratified_suite(role: str, per_cell: int | None = None, change: int | None 
 
 
 def draw_episode(rng: np.random.Generator, change_fraction: float = 0.125,
-                 patch_fraction: float = 0.0) -> EpisodeSpec:
+                 patch_fraction: float = 0.0,
+                 t_band_weights: tuple[float, ...] | None = None) -> EpisodeSpec:
     """One episode of a random cell, drawn as the suites draw theirs: what learners sample
     (``suite_env.StratifiedTrainEnv``). ``change_fraction`` of them are change courses and
-    ``patch_fraction`` friction-patch courses (0, the default, draws no number for them)."""
+    ``patch_fraction`` friction-patch courses (0, the default, draws no number for them).
+
+    ``t_band_weights`` (one weight per ``T_BANDS_S`` band, in its order) draws the static
+    cells' gait-period band with those odds, then the family and payload band uniformly; None
+    (the default) draws the 42 cells uniformly, with the same random numbers as before.
+    """
     if patch_fraction > 0 and rng.random() < patch_fraction:
         return _draw(PATCH, rng)
     if rng.random() < change_fraction:
         return _draw(CHANGE, rng)
     grid = [c for c in cells() if c not in (CHANGE, PATCH)]
-    return _draw(grid[int(rng.integers(len(grid)))], rng)
+    if t_band_weights is None:
+        return _draw(grid[int(rng.integers(len(grid)))], rng)
+    w = band_weights(t_band_weights)
+    band = list(T_BANDS_S)[int(rng.choice(len(w), p=w))]
+    in_band = [c for c in grid if c.split("|")[1] == band]
+    return _draw(in_band[int(rng.integers(len(in_band)))], rng)
+
+
+def band_weights(weights) -> np.ndarray:
+    """``weights`` over ``T_BANDS_S`` normalised to odds (``ValueError``, one line, if there
+    is not one non-negative finite weight per band or they sum to zero)."""
+    w = np.asarray(weights, dtype=float)
+    if w.shape != (len(T_BANDS_S),) or not np.all(np.isfinite(w)) or np.any(w < 0) \
+            or w.sum() <= 0:
+        raise ValueError(f"t_band_weights = {weights!r}: need {len(T_BANDS_S)} non-negative "
+                         f"weights (bands {', '.join(T_BANDS_S)}), not all zero")
+    return w / w.sum()
 
 
 def _draw(cell: str, rng: np.random.Generator) -> EpisodeSpec:

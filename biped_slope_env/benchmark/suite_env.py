@@ -60,14 +60,17 @@ class StratifiedTrainEnv(gym.Wrapper):
     key), ``train.py`` applies it to the training envs only."""
 
     def __init__(self, env: gym.Env, change_fraction: float = 0.125,
-                 patch_fraction: float = 0.0) -> None:
+                 patch_fraction: float = 0.0,
+                 t_band_weights: tuple[float, ...] | None = None) -> None:
         super().__init__(env)
-        from .stratified import COURSE_STEPS
+        from .stratified import COURSE_STEPS, band_weights
 
         if env.unwrapped.course_steps != COURSE_STEPS:
             raise ValueError(f"StratifiedTrainEnv: make the env with course_steps="
                              f"{COURSE_STEPS}, not {env.unwrapped.course_steps}")
         self.change_fraction, self.patch_fraction = change_fraction, patch_fraction
+        self.t_band_weights = None if t_band_weights is None else \
+            tuple(band_weights(t_band_weights))
         self._rng = None
 
     def reset(self, *, seed=None, options=None):
@@ -77,7 +80,8 @@ class StratifiedTrainEnv(gym.Wrapper):
 
         if seed is not None or self._rng is None:
             self._rng = np.random.default_rng(seed)
-        spec = draw_episode(self._rng, self.change_fraction, self.patch_fraction)
+        spec = draw_episode(self._rng, self.change_fraction, self.patch_fraction,
+                            self.t_band_weights)
         cond = {k: v for k, v in spec.conditions.items() if k != "course_steps"}
         obs, info = self.env.reset(seed=int(self._rng.integers(2**31)),
                                    options={"terrain": spec.terrain, "conditions": cond})
