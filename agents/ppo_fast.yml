@@ -5,6 +5,8 @@
 # 30-34 of the 42 fast-gait episodes against the best constant's 31, but 34-38 of 42 at
 # T 1.6-2.3 s (constant 30) and 41-42 of 42 at T 2.3-3.0 s (constant 40): the fast gaits are
 # where the learners gain nothing. Everything else is ppo_step.yml's, so the two compare.
+# Measured (2 seeds, 30k decisions, runs/sweep_fast): val 0.873 and 0.887 (the same seeds of
+# ppo_step.yml 0.880 and 0.847), fast gaits 29/42 and 33/42: not kept (README, lever table).
 #   python train.py --config agents/ppo_fast.yml --seed 0 --out runs/sweep_fast/s0
 BipedSlope-v0:
   n_envs: 2

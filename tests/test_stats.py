@@ -164,3 +164,24 @@ def test_goal_check_on_a_known_case():
     assert [x["cell"] for x in r["cell_losses"]["C"]] == ["b"]
     assert r["headroom"]["recovered"] == pytest.approx((9 / 15) / (10 / 15))
     assert r["changing_vs_oracle"]["policy"] == 4 and r["changing_vs_oracle"]["diff"][1] > 0
+
+
+def test_outcome_sensitivity_counts_the_episodes_whose_variants_disagree():
+    """``benchmarks/outcome_sensitivity.py``: the nominal outcome is the offset-0 variant's,
+    the mean averages the variants, and only episodes with both outcomes are mixed."""
+    import importlib.util
+    import pathlib
+
+    path = pathlib.Path(__file__).resolve().parents[1] / "benchmarks" / "outcome_sensitivity.py"
+    spec = importlib.util.spec_from_file_location("outcome_sensitivity", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    off = [-0.002, 0.0, 0.002]
+    rows = [dict(policy="a", cell="ridge|T1.0-1.6|0-1kg", offsets=off, success=[1, 0, 1]),
+            dict(policy="a", cell="flat|T1.0-1.6|0-1kg", offsets=off, success=[1, 1, 1]),
+            dict(policy="a", cell="steep|T1.0-1.6|0-1kg", offsets=off, success=[0, 0, 0]),
+            dict(policy="b", cell="flat|T1.0-1.6|0-1kg", offsets=off, success=[0, 1, 0])]
+    s = mod.summarise(rows)
+    assert s["a"] == dict(episodes=3, nominal=1, mean=pytest.approx(5 / 3), mixed=1, rough=2,
+                          mixed_rough=1)
+    assert s["b"]["nominal"] == 1 and s["b"]["mixed"] == 1 and s["b"]["mixed_rough"] == 0
