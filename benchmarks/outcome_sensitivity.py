@@ -62,7 +62,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", required=True)
     args = ap.parse_args(argv)
-    offsets = [float(v) for v in args.offsets.split(",")]
+    try:
+        offsets = [float(v) for v in args.offsets.split(",")]
+    except ValueError:
+        ap.error(f"--offsets {args.offsets!r}: expected numbers separated by commas")
     if 0.0 not in offsets:
         ap.error(f"--offsets {args.offsets}: must include 0 (the episode itself)")
     specs = [s for s in stratified_suite("val") if args.cells in s.cell]
@@ -72,11 +75,12 @@ def main(argv: list[str] | None = None) -> int:
     with process_pool(args.workers) as pool:
         futures = [pool.submit(run_job, (p, with_conditions(specs[i], {"friction": round(
             specs[i].conditions["friction"] + d, 4)}), False, False)) for p, i, d in jobs]
-        done = [int(f.result()["success"]) for f in tqdm(futures, desc="episodes")]
+        done = {job: int(f.result()["success"])
+                for job, f in zip(jobs, tqdm(futures, desc="episodes"), strict=True)}
     rows = []
     for p in args.policy:
         for i, s in enumerate(specs):
-            wins = [done[jobs.index((p, i, d))] for d in offsets]
+            wins = [done[(p, i, d)] for d in offsets]
             rows.append(dict(policy=p, cell=s.cell, seed=s.seed,
                              step_period_s=s.conditions["step_period_s"], offsets=offsets,
                              success=wins))
