@@ -26,7 +26,7 @@ from tqdm import tqdm
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))  # agents/ at the root
 
-from agents.policies import run_job  # noqa: E402
+from agents.policies import PolicyError, expand_specs, policy_name, run_job  # noqa: E402
 from biped_slope_env.benchmark.stratified import stratified_suite  # noqa: E402
 from biped_slope_env.benchmark.suites import with_conditions  # noqa: E402
 from biped_slope_env.fileio import atomic_write_text  # noqa: E402
@@ -71,14 +71,21 @@ def main(argv: list[str] | None = None) -> int:
     specs = [s for s in stratified_suite("val") if args.cells in s.cell]
     if not specs:
         ap.error(f"--cells {args.cells!r}: no val cell contains it")
-    jobs = [(p, i, d) for p in args.policy for i in range(len(specs)) for d in offsets]
+    try:  # as evaluate.py: sweep: folders expanded, every policy checked before any episode
+        policies = expand_specs(args.policy)
+        for p in policies:
+            policy_name(p)
+    except PolicyError as e:
+        ap.error(str(e))
+    jobs = [(p, i, d) for p in policies for i in range(len(specs)) for d in offsets]
+    work = [(p, with_conditions(specs[i], {"friction": round(specs[i].conditions["friction"] + d,
+                                                             4)}), False, False)
+            for p, i, d in jobs]
     with process_pool(args.workers) as pool:
-        futures = [pool.submit(run_job, (p, with_conditions(specs[i], {"friction": round(
-            specs[i].conditions["friction"] + d, 4)}), False, False)) for p, i, d in jobs]
-        done = {job: int(f.result()["success"])
-                for job, f in zip(jobs, tqdm(futures, desc="episodes"), strict=True)}
+        records = list(tqdm(pool.map(run_job, work), total=len(work), desc="episodes"))
+    done = {job: int(r["success"]) for job, r in zip(jobs, records, strict=True)}
     rows = []
-    for p in args.policy:
+    for p in policies:
         for i, s in enumerate(specs):
             wins = [done[(p, i, d)] for d in offsets]
             rows.append(dict(policy=p, cell=s.cell, seed=s.seed,

@@ -233,6 +233,15 @@ def test_training_can_draw_the_fast_gaits_more_often_without_changing_the_defaul
     for bad in ((1, 1), (1, -1, 1), (0, 0, 0), (1, float("nan"), 1)):
         with pytest.raises(ValueError, match="t_band_weights"):
             draw_episode(np.random.default_rng(0), 0.0, 0.0, bad)
+    # the training wrapper passes the odds on (a config's env_wrapper arguments reach the draw)
+    from biped_slope_env.benchmark.stratified import COURSE_STEPS
+    from biped_slope_env.benchmark.suite_env import StratifiedTrainEnv
+
+    env = StratifiedTrainEnv(gym.make("BipedSlope-v0", course_steps=COURSE_STEPS),
+                             change_fraction=0.0, t_band_weights=(1, 0, 0))
+    env.reset(seed=0)
+    assert {env.reset()[1]["episode_cell"].split("|")[1] for _ in range(20)} == {"T1.0-1.6"}
+    env.close()
 
 
 def test_the_shipped_policy_walks_where_the_best_fixed_gains_fall():
