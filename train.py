@@ -191,10 +191,12 @@ def _train(args, argv, run: dict) -> int:
             {"action": offset, "source": str(args.action_offset)}, indent=2))
     venv = make_vec_env(cfg["env_kwargs"], n_envs, args.seed, normalize=None,
                         action_offset=offset, env_wrapper=cfg["env_wrapper"],
-                        privileged=cfg["privileged_critic"])
+                        privileged=cfg["privileged_critic"],
+                        residual_cost=cfg["residual_cost"])
     eval_env = make_vec_env(eval_kwargs, 1, args.seed + 10_000, normalize=None,
                             action_offset=offset, suite=run["eval_suite"],
-                            privileged=cfg["privileged_critic"])
+                            privileged=cfg["privileged_critic"],
+                            residual_cost=cfg["residual_cost"])
     if args.resume:
         model_path, vn_path = run["save"]
         if cfg["normalize"] is not None:

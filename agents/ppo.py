@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import copy
 import json
+import math
 import pathlib
 import re
 import time
@@ -29,7 +30,7 @@ ENV_ID = "BipedSlope-v0"
 QUALIFIED_ID = "biped_slope_env:BipedSlope-v0"  # imports the package in worker processes
 DEFAULT_CONFIG = pathlib.Path(__file__).with_name("ppo.yml")
 _ZOO_ONLY = ("n_envs", "n_timesteps", "normalize", "env_kwargs", "policy", "env_wrapper",
-             "privileged_critic")
+             "privileged_critic", "residual_cost")
 
 
 def _eval_dict(text: str, key: str) -> dict:
@@ -75,6 +76,16 @@ def _wrapper(spec, path) -> list | None:
     return out
 
 
+def _residual_cost(value, path) -> float:
+    try:
+        cost = float(value)
+    except (TypeError, ValueError):
+        cost = float("nan")
+    if not (math.isfinite(cost) and cost >= 0):
+        raise ValueError(f"{path}: residual_cost must be a number >= 0, got {value!r}")
+    return cost
+
+
 def load_config(path: str | pathlib.Path = DEFAULT_CONFIG, env_id: str = ENV_ID) -> dict:
     """The config as a dict: ``hyperparams`` (for PPO), ``env_kwargs``, ``n_envs``,
     ``n_timesteps``, ``normalize`` (VecNormalize kwargs or None), ``policy``."""
@@ -97,6 +108,8 @@ def load_config(path: str | pathlib.Path = DEFAULT_CONFIG, env_id: str = ENV_ID)
         "env_wrapper": _wrapper(hp.get("env_wrapper"), path),
         # the critic sees the true conditions, the actor does not (agents/privileged.py)
         "privileged_critic": bool(hp.get("privileged_critic", False)),
+        # a cost per decision on the policy's residual, cost × mean(a²) (offset_wrapper_class)
+        "residual_cost": _residual_cost(hp.get("residual_cost", 0.0), path),
     }
     norm = hp.get("normalize", False)
     if isinstance(norm, str):
@@ -155,24 +168,29 @@ def rollout_steps(cfg: dict, n_envs: int) -> int:
 
 def make_vec_env(env_kwargs: dict, n_envs: int, seed: int, normalize: dict | None = None,
                  training: bool = True, action_offset=None, suite=None, env_wrapper=None,
-                 privileged: bool = False):
+                 privileged: bool = False, residual_cost: float = 0.0):
     """Vectorized, monitored (and normalized) BipedSlope-v0 envs, each seeded ``seed + i``;
     with ``action_offset``, the policy acts as a residual around that fixed action; with
     ``suite`` (a list of ``EpisodeSpec``), every env replays those episodes in order
     (``benchmark.suite_env.SuiteEnv``), whatever the seed; ``env_wrapper`` (a config's rl-zoo
     key, as ``load_config`` lists it: ``[module.Class, kwargs]`` pairs) wraps each env first;
-    ``privileged`` appends the true conditions for an asymmetric critic (``agents.privileged``).
+    ``privileged`` appends the true conditions for an asymmetric critic (``agents.privileged``);
+    ``residual_cost`` charges each decision ``residual_cost × mean(a²)`` for the policy's action
+    ``a`` (its residual around the offset, or around the hand-tuned gains without one).
     """
     from stable_baselines3.common.env_util import make_vec_env as sb3_make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
     cls = SubprocVecEnv if n_envs > 1 else DummyVecEnv
     wrap = {}
+    if residual_cost and action_offset is None:
+        action_offset = [0.0] * 6  # the residual is then the action itself
     if action_offset is not None or suite is not None or env_wrapper is not None or privileged:
         wrap = {"wrapper_class": _wrap_env,
                 "wrapper_kwargs": {"offset": None if action_offset is None else
                                    list(action_offset), "suite": suite,
-                                   "env_wrapper": env_wrapper, "privileged": privileged}}
+                                   "env_wrapper": env_wrapper, "privileged": privileged,
+                                   "residual_cost": residual_cost}}
     # never fork a parent that runs torch's threads (biped_slope_env.workers)
     vec_kwargs = {"start_method": START_METHOD} if n_envs > 1 else None
     venv = sb3_make_vec_env(QUALIFIED_ID, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs,
@@ -225,9 +243,10 @@ def atomic_checkpoint_callback(*args, **kwargs):
     return AtomicCheckpointCallback(*args, **kwargs)
 
 
-def _wrap_env(env, offset=None, suite=None, env_wrapper=None, privileged=False):
+def _wrap_env(env, offset=None, suite=None, env_wrapper=None, privileged=False,
+              residual_cost=0.0):
     """The config's wrapper, the suite replay (they own the resets), the true conditions for
-    an asymmetric critic, the action offset."""
+    an asymmetric critic, the action offset (and the cost on the residual around it)."""
     if env_wrapper is not None:
         import importlib
 
@@ -243,23 +262,36 @@ def _wrap_env(env, offset=None, suite=None, env_wrapper=None, privileged=False):
 
         env = PrivilegedObservation(env)
     if offset is not None:
-        env = offset_wrapper_class()(env, offset)
+        env = offset_wrapper_class()(env, offset, residual_cost)
     return env
 
 
 def offset_wrapper_class():
     """A Gymnasium ActionWrapper: the policy's action is a residual around a fixed action c,
-    ``a_env = clip(c + a, -1, 1)`` (e.g. the best constant gains, agents/constant.py)."""
+    ``a_env = clip(c + a, -1, 1)`` (e.g. the best constant gains, agents/constant.py). With a
+    ``cost`` > 0, each decision's reward is lowered by ``cost × mean(a²)`` (``a`` clipped to the
+    action space), reported as ``info["residual_cost"]``: a prior that keeps the policy at the
+    constant unless leaving it pays (issue 15). The benchmark scores success, not this reward."""
     import gymnasium as gym
     import numpy as np
 
     class OffsetAction(gym.ActionWrapper):
-        def __init__(self, env, offset):
+        def __init__(self, env, offset, cost: float = 0.0):
             super().__init__(env)
             self.offset = np.asarray(offset, dtype=np.float32)
+            self.cost = float(cost)
 
         def action(self, action):
             return np.clip(self.offset + np.asarray(action, dtype=np.float32), -1.0, 1.0)
+
+        def step(self, action):
+            obs, reward, terminated, truncated, info = super().step(action)
+            if self.cost:
+                a = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
+                charge = self.cost * float(np.mean(a * a))
+                reward = float(reward) - charge
+                info = {**info, "residual_cost": charge}
+            return obs, reward, terminated, truncated, info
 
     return OffsetAction
 

@@ -141,6 +141,55 @@ def test_residual_around_a_constant_is_saved_and_applied(tiny_config, tmp_path):
     assert np.max(np.abs(a - policy.offset)) < 0.1
 
 
+def test_a_residual_cost_charges_each_decision_for_leaving_the_constant(tmp_path, monkeypatch):
+    """``residual_cost`` (agents/ppo_residual.yml) lowers each decision's reward by
+    cost × mean(a²) of the policy's residual, and nothing else: the gains applied and the
+    observation are the residual run's; the zero residual is free; train.py gives it to both its
+    training and its evaluation envs; a bad value is a one-line error at load time."""
+    import numpy as np
+
+    from agents.ppo import make_vec_env
+
+    cfg = load_config(ROOT / "agents" / "ppo_residual.yml")
+    cost = cfg["residual_cost"]
+    assert cost > 0 and "residual_cost" not in cfg["hyperparams"]  # PPO never sees it
+    assert load_config(ROOT / "agents" / "ppo_step.yml")["residual_cost"] == 0.0
+    kwargs = {"decision": "step", "course_steps": 3}
+    offset = [0.5, -0.5, 0.0, 0.0, 0.25, 0.0]
+    plain = make_vec_env(kwargs, 1, seed=3, action_offset=offset)
+    charged = make_vec_env(kwargs, 1, seed=3, action_offset=offset, residual_cost=cost)
+    assert np.array_equal(plain.reset(), charged.reset())
+    for a in ([0.0] * 6, [0.5, -0.5, 0.0, 0.2, 1.5, -0.1]):  # 1.5 counts as 1 (clipped)
+        act = np.asarray([a], np.float32)
+        o1, r1, _, i1 = plain.step(act)
+        o2, r2, _, i2 = charged.step(act)
+        want = cost * float(np.mean(np.clip(a, -1, 1) ** 2))
+        assert r1[0] - r2[0] == pytest.approx(want, abs=1e-5)
+        assert i2[0]["residual_cost"] == pytest.approx(want) and "residual_cost" not in i1[0]
+        assert np.array_equal(o1, o2) and i1[0]["gains"] == i2[0]["gains"]
+    assert want > 0
+
+    seen = []
+
+    def spy(*args, **kw):
+        seen.append(kw.get("residual_cost"))
+        if len(seen) == 2:
+            raise KeyboardInterrupt  # both envs made: stop before any training
+        return make_vec_env(*args, **kw)
+
+    monkeypatch.setattr(train, "make_vec_env", spy)
+    with pytest.raises(KeyboardInterrupt):
+        train.main(["--config", str(ROOT / "agents" / "ppo_residual.yml"), "--out",
+                    str(tmp_path / "r"), "--timesteps", "64", "--no-progress"])
+    assert seen == [cost, cost]  # the training env, then the evaluation env
+    raw = yaml.safe_load((ROOT / "agents" / "ppo_residual.yml").read_text())
+    for bad in (-1.0, "much", float("nan")):
+        raw["BipedSlope-v0"]["residual_cost"] = bad
+        (tmp_path / "bad.yml").write_text(yaml.safe_dump(raw))
+        with pytest.raises(ValueError, match="residual_cost must be a number >= 0"):
+            load_config(tmp_path / "bad.yml")
+
+
 def test_perturbed_episodes_are_independent_draws_and_exact_ones_are_not():
     from biped_slope_env.benchmark import PERTURBATION, suite
 
