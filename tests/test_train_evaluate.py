@@ -153,7 +153,10 @@ def test_a_residual_cost_charges_each_decision_for_leaving_the_constant(tmp_path
     cfg = load_config(ROOT / "agents" / "ppo_residual.yml")
     cost = cfg["residual_cost"]
     assert cost > 0 and "residual_cost" not in cfg["hyperparams"]  # PPO never sees it
-    assert load_config(ROOT / "agents" / "ppo_step.yml")["residual_cost"] == 0.0
+    step = load_config(ROOT / "agents" / "ppo_step.yml")
+    assert step["residual_cost"] == 0.0
+    # the lever row compares with ppo_step.yml: the copy differs from it in the cost alone
+    assert {**cfg, "residual_cost": 0.0} == step
     kwargs = {"decision": "step", "course_steps": 3}
     offset = [0.5, -0.5, 0.0, 0.0, 0.25, 0.0]
     plain = make_vec_env(kwargs, 1, seed=3, action_offset=offset)
