@@ -15,6 +15,10 @@ The policy under test (its name in the episodes files) against every other polic
 4. **beats the oracle on the change courses** (cells ``change`` and ``patch``): the paired
    difference within those cells, with its interval.
 
+With ``--no-oracle`` (its ``oracle.json`` is not at hand; it takes hours to search again),
+goals 1 and 2 are checked on the policy's own heldout episodes, goals 3 and 4 are reported as
+not computed, and the change and patch courses are compared with each contender instead.
+
 Every number is descriptive of one heldout run; the claims the README makes follow
 ``docs/statistics.md`` (one primary comparison per contender, the rest Holm-corrected).
 """
@@ -33,19 +37,25 @@ from biped_slope_env.fileio import atomic_write_text
 CHANGING = ("change", "patch")  # the cells whose ground, load or friction change mid-course
 
 
-def check(episodes: list[dict], policy: str, oracle: dict, learned: str = "ppo:") -> dict:
-    """The four goals for ``policy``; ``oracle`` is ``agents/oracle.py``'s ``oracle.json``.
-    Policies whose names contain ``learned`` (other training seeds) are not contenders."""
+def check(episodes: list[dict], policy: str, oracle: dict | None,
+          learned: str = "ppo:") -> dict:
+    """The four goals for ``policy``; ``oracle`` is ``agents/oracle.py``'s ``oracle.json``, or
+    None for goals 1 and 2 alone (on ``policy``'s own episodes; ``headroom`` and
+    ``changing_vs_oracle`` are then None). Policies whose names contain ``learned`` (other
+    training seeds) are not contenders."""
     from agents.oracle import aligned, recovered
     from biped_slope_env.benchmark.stats import paired_bootstrap_ci
 
-    recs = oracle["heldout_records"]
-    keys = [(r["cell"], r["seed"]) for r in recs]
+    if oracle is None:
+        keys = [(e["cell"], e["seed"]) for e in episodes if e["policy"] == policy]
+    else:
+        recs = oracle["heldout_records"]
+        keys = [(r["cell"], r["seed"]) for r in recs]
     cells = np.array([k[0] for k in keys])
+    changing = np.isin(cells, CHANGING)
     a = aligned(episodes, policy, keys)
-    orc = np.array([r["oracle"] for r in recs], dtype=float)
-    single = np.array([r["single"] for r in recs], dtype=float)
-    out = dict(policy=policy, success=float(a.mean()), contenders={}, cell_losses={})
+    out = dict(policy=policy, success=float(a.mean()), contenders={}, cell_losses={},
+               changing_vs_contenders={})
     for name in dict.fromkeys(e["policy"] for e in episodes):
         if name == policy or learned in name:
             continue
@@ -60,9 +70,19 @@ def check(episodes: list[dict], policy: str, oracle: dict, learned: str = "ppo:"
                 losses.append(dict(cell=str(c), diff=dc, policy=int(a[m].sum()),
                                    contender=int(b[m].sum()), n=int(m.sum())))
         out["cell_losses"][name] = losses
+        if changing.any():
+            out["changing_vs_contenders"][name] = dict(
+                policy=int(a[changing].sum()), contender=int(b[changing].sum()),
+                n=int(changing.sum()),
+                diff=paired_bootstrap_ci(a[changing], b[changing], cells[changing]))
+    if oracle is None:
+        out["headroom"] = out["changing_vs_oracle"] = None
+        return out
+    orc = np.array([r["oracle"] for r in recs], dtype=float)
+    single = np.array([r["single"] for r in recs], dtype=float)
     out["headroom"] = dict(oracle=float(orc.mean()), single=float(single.mean()),
                            recovered=recovered(a, single, orc))
-    m = np.isin(cells, CHANGING)
+    m = changing
     out["changing_vs_oracle"] = dict(policy=int(a[m].sum()), oracle=int(orc[m].sum()),
                                      n=int(m.sum()),
                                      diff=paired_bootstrap_ci(a[m], orc[m], cells[m]))
@@ -83,13 +103,22 @@ def markdown(r: dict) -> str:
         text = ", ".join(f"{x['cell']} {x['policy']}/{x['n']} vs {x['contender']}/{x['n']}"
                          for x in losses) or "none"
         lines.append(f"   - against {name}: {text}")
-    h = r["headroom"]
-    lines += ["", f"3. Headroom recovered: {100 * h['recovered']:.0f}% (oracle {h['oracle']:.3f}, "
-              f"single constant {h['single']:.3f}; the goal is 50%)", ""]
-    c = r["changing_vs_oracle"]
-    lines.append(f"4. On the change and patch courses: {c['policy']}/{c['n']} against the "
-                 f"oracle's {c['oracle']}/{c['n']}, difference {ci(c['diff'])}: "
-                 f"{'met' if c['diff'][1] > 0 else 'not met'}")
+    h, c = r["headroom"], r["changing_vs_oracle"]
+    if h is None:
+        lines += ["", "3. Headroom recovered: not computed (no oracle given)", "",
+                  "4. On the change and patch courses: not computed (no oracle given)"]
+    else:
+        lines += ["", f"3. Headroom recovered: {100 * h['recovered']:.0f}% (oracle "
+                  f"{h['oracle']:.3f}, single constant {h['single']:.3f}; the goal is 50%)", ""]
+        lines.append(f"4. On the change and patch courses: {c['policy']}/{c['n']} against the "
+                     f"oracle's {c['oracle']}/{c['n']}, difference {ci(c['diff'])}: "
+                     f"{'met' if c['diff'][1] > 0 else 'not met'}")
+    if r["changing_vs_contenders"]:
+        lines += ["", "On the change and patch courses against each contender (paired, within "
+                  "the two cells):", ""]
+        for name, x in r["changing_vs_contenders"].items():
+            lines.append(f"   - {name}: {x['policy']}/{x['n']} vs {x['contender']}/{x['n']}, "
+                         f"{ci(x['diff'])}")
     return "\n".join(lines) + "\n"
 
 
@@ -99,6 +128,9 @@ def main(argv=None) -> int:
     ap.add_argument("episodes", nargs="+", help="evaluate.py episodes.json files on heldout")
     ap.add_argument("--policy", required=True, help="the policy under test (its name there)")
     ap.add_argument("--oracle", default="results/oracle/oracle.json")
+    ap.add_argument("--no-oracle", action="store_true",
+                    help="without an oracle: goals 1-2 only, and the change courses against "
+                         "each contender")
     ap.add_argument("--learned", default="ppo:",
                     help="names containing this are other learned runs, not contenders")
     ap.add_argument("--out", default=None, help="Markdown to write (and .json beside it)")
@@ -111,10 +143,10 @@ def main(argv=None) -> int:
     if args.policy not in names:
         raise SystemExit(f"error: no policy {args.policy!r}; there are: {', '.join(sorted(names))}")
     try:
-        oracle = json.loads(pathlib.Path(args.oracle).read_text())
+        oracle = None if args.no_oracle else json.loads(pathlib.Path(args.oracle).read_text())
     except FileNotFoundError:
         raise SystemExit(f"error: no oracle at {args.oracle} (run python -m agents.oracle "
-                         "first)") from None
+                         "first, or pass --no-oracle)") from None
     r = check(episodes, args.policy, oracle, args.learned)
     text = markdown(r)
     print(text)

@@ -164,6 +164,12 @@ def test_goal_check_on_a_known_case():
     assert [x["cell"] for x in r["cell_losses"]["C"]] == ["b"]
     assert r["headroom"]["recovered"] == pytest.approx((9 / 15) / (10 / 15))
     assert r["changing_vs_oracle"]["policy"] == 4 and r["changing_vs_oracle"]["diff"][1] > 0
+    x = r["changing_vs_contenders"]["C"]
+    assert (x["policy"], x["contender"], x["n"]) == (4, 0, 5) and x["diff"][1] > 0
+    # without the oracle: goals 1-2 on the policy's own episodes, the same numbers
+    bare = check(eps, "P", None)
+    assert bare["contenders"] == r["contenders"] and bare["cell_losses"] == r["cell_losses"]
+    assert bare["headroom"] is None and bare["changing_vs_oracle"] is None
 
 
 def test_outcome_sensitivity_counts_the_episodes_whose_variants_disagree():
