@@ -1,21 +1,21 @@
 args:
-  out: runs/sweep_step_new/s0
+  out: /work/main/runs/sweep_residual/s0
   timesteps: 30000
   n_envs: 1
   seed: 0
-  config: runs/sweep_step_new/s0.yml
-  resume: true
+  config: /work/main/runs/sweep_residual/s0.yml
+  resume: false
   eval_set: val
   eval_freq: 3000
   eval_episodes: 43
   checkpoint_freq: 3000
-  action_offset: models/constant_strat.json
-  no_progress: false
+  action_offset: /work/main/models/constant_strat.json
+  no_progress: true
   log_every_s: 60.0
 n_envs: 1
 total_timesteps: 30000
 timesteps_run_to: 30080
-config_file: runs/sweep_step_new/s0.yml
+config_file: /work/main/runs/sweep_residual/s0.yml
 config:
   n_envs: 2
   n_timesteps: 30000
@@ -44,6 +44,7 @@ config:
   - - biped_slope_env.benchmark.suite_env.StratifiedTrainEnv
     - {}
   privileged_critic: false
+  residual_cost: 1.0
   hyperparams:
     n_steps: 128
     batch_size: 64
@@ -91,10 +92,7 @@ versions:
   numba: 0.68.1
   stable-baselines3: 2.9.2
   torch: 2.13.0+cpu
-command: python train.py --out runs/sweep_step_new/s0 --resume --timesteps 30000 --config
-  runs/sweep_step_new/s0.yml --seed 0 --n-envs 1 --eval-freq 3000 --eval-episodes
-  43 --checkpoint-freq 3000 --action-offset models/constant_strat.json
-earlier_commands:
-- python train.py --config /work/main/runs/sweep_step_new/s0.yml --seed 0 --out /work/main/runs/sweep_step_new/s0
-  --n-envs 1 --no-progress --timesteps 18000 --eval-freq 3000 --eval-episodes 43 --action-offset
-  /work/main/models/constant_strat.json --checkpoint-freq 3000
+command: python train.py --config /work/main/runs/sweep_residual/s0.yml --seed 0 --out
+  /work/main/runs/sweep_residual/s0 --n-envs 1 --no-progress --timesteps 30000 --eval-freq
+  3000 --eval-episodes 43 --action-offset /work/main/models/constant_strat.json --checkpoint-freq
+  3000

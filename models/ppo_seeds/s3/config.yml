@@ -1,9 +1,9 @@
 args:
-  out: runs/sweep_step30k/s3
+  out: models/candidates/residual_s3
   timesteps: 30000
   n_envs: 1
   seed: 3
-  config: runs/sweep_step30k/s3.yml
+  config: agents/ppo_residual.yml
   resume: true
   eval_set: val
   eval_freq: 3000
@@ -14,8 +14,8 @@ args:
   log_every_s: 60.0
 n_envs: 1
 total_timesteps: 30000
-timesteps_run_to: 30064
-config_file: runs/sweep_step30k/s3.yml
+timesteps_run_to: 30048
+config_file: agents/ppo_residual.yml
 config:
   n_envs: 2
   n_timesteps: 30000
@@ -44,6 +44,7 @@ config:
   - - biped_slope_env.benchmark.suite_env.StratifiedTrainEnv
     - {}
   privileged_critic: false
+  residual_cost: 1.0
   hyperparams:
     n_steps: 128
     batch_size: 64
@@ -91,10 +92,11 @@ versions:
   numba: 0.68.1
   stable-baselines3: 2.9.2
   torch: 2.13.0+cpu
-command: python train.py --out runs/sweep_step30k/s3 --resume --timesteps 30000 --config
-  runs/sweep_step30k/s3.yml --seed 3 --n-envs 1 --eval-freq 3000 --eval-episodes 43
-  --checkpoint-freq 3000 --action-offset models/constant_strat.json
+command: python train.py --out models/candidates/residual_s3 --resume --seed 3 --timesteps
+  30000 --config agents/ppo_residual.yml --n-envs 1 --eval-freq 3000 --eval-episodes
+  43 --checkpoint-freq 3000 --action-offset models/constant_strat.json
 earlier_commands:
-- python train.py --config /work/main/runs/sweep_step30k/s3.yml --seed 3 --out /work/main/runs/sweep_step30k/s3
-  --n-envs 1 --no-progress --timesteps 30000 --eval-freq 3000 --eval-episodes 43 --action-offset
-  /work/main/models/constant_strat.json --checkpoint-freq 3000
+- python train.py --config /work/main/runs/sweep_residual_b/s3.yml --seed 3 --out
+  /work/main/runs/sweep_residual_b/s3 --n-envs 1 --no-progress --timesteps 30000 --eval-freq
+  3000 --eval-episodes 43 --action-offset /work/main/models/constant_strat.json --checkpoint-freq
+  3000

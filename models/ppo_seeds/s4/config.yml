@@ -1,21 +1,21 @@
 args:
-  out: /work/main/runs/sweep_step30k/s4
+  out: models/candidates/residual_s4
   timesteps: 30000
   n_envs: 1
   seed: 4
-  config: /work/main/runs/sweep_step30k/s4.yml
-  resume: true
+  config: agents/ppo_residual.yml
+  resume: false
   eval_set: val
   eval_freq: 3000
   eval_episodes: 43
   checkpoint_freq: 3000
-  action_offset: /work/main/models/constant_strat.json
+  action_offset: models/constant_strat.json
   no_progress: false
   log_every_s: 60.0
 n_envs: 1
 total_timesteps: 30000
-timesteps_run_to: 30064
-config_file: /work/main/runs/sweep_step30k/s4.yml
+timesteps_run_to: 30080
+config_file: agents/ppo_residual.yml
 config:
   n_envs: 2
   n_timesteps: 30000
@@ -44,6 +44,7 @@ config:
   - - biped_slope_env.benchmark.suite_env.StratifiedTrainEnv
     - {}
   privileged_critic: false
+  residual_cost: 1.0
   hyperparams:
     n_steps: 128
     batch_size: 64
@@ -91,10 +92,6 @@ versions:
   numba: 0.68.1
   stable-baselines3: 2.9.2
   torch: 2.13.0+cpu
-command: python train.py --out /work/main/runs/sweep_step30k/s4 --resume --timesteps
-  30000 --config /work/main/runs/sweep_step30k/s4.yml --seed 4 --n-envs 1 --eval-freq
-  3000 --eval-episodes 43 --checkpoint-freq 3000 --action-offset /work/main/models/constant_strat.json
-earlier_commands:
-- python train.py --config /work/main/runs/sweep_step30k/s4.yml --seed 4 --out /work/main/runs/sweep_step30k/s4
-  --n-envs 1 --no-progress --timesteps 30000 --eval-freq 3000 --eval-episodes 43 --action-offset
-  /work/main/models/constant_strat.json --checkpoint-freq 3000
+command: python train.py --out models/candidates/residual_s4 --seed 4 --timesteps
+  30000 --config agents/ppo_residual.yml --n-envs 1 --eval-freq 3000 --eval-episodes
+  43 --checkpoint-freq 3000 --action-offset models/constant_strat.json
