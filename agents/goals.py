@@ -82,10 +82,9 @@ def check(episodes: list[dict], policy: str, oracle: dict | None,
     single = np.array([r["single"] for r in recs], dtype=float)
     out["headroom"] = dict(oracle=float(orc.mean()), single=float(single.mean()),
                            recovered=recovered(a, single, orc))
-    m = changing
-    out["changing_vs_oracle"] = dict(policy=int(a[m].sum()), oracle=int(orc[m].sum()),
-                                     n=int(m.sum()),
-                                     diff=paired_bootstrap_ci(a[m], orc[m], cells[m]))
+    out["changing_vs_oracle"] = dict(
+        policy=int(a[changing].sum()), oracle=int(orc[changing].sum()), n=int(changing.sum()),
+        diff=paired_bootstrap_ci(a[changing], orc[changing], cells[changing]))
     return out
 
 
