@@ -24,6 +24,8 @@ payload change mid-course; their episodes are fixed by their own seeds (--episod
 --exact do not apply):
   val       150 episodes (3 per cell, 12 change courses, 12 friction-patch courses): model
             selection, and nothing else
+  val_changing  96 episodes (48 change courses, 48 friction-patch courses): selection where
+            ground, load or friction change mid-course (val has 24 such courses)
   heldout   270 episodes (5 per cell, 30 change courses, 30 friction-patch courses): reported
             once per shipped policy
 Their results add the success rate's stratified bootstrap interval, a per-cell table and

@@ -18,7 +18,10 @@ the same episodes at every evaluation and for every --seed, replayed by
 
 Ctrl-C or SIGTERM saves the model and statistics before exiting; ``--resume`` continues the run
 in ``--out`` from its latest save (model or checkpoint, whichever is further), with the step
-count intact, up to ``--timesteps`` in total.
+count intact, up to ``--timesteps`` in total. ``--init-from RUN`` starts a new run from another
+run's best model and its observation statistics (a warm start, e.g. fine-tuning a trained seed on
+another draw of the courses): the step count starts at zero, ``--timesteps`` is the new run's own,
+and the residual's offset must be the earlier run's.
 
 Progress: a bar on a terminal; otherwise (a log file, CI, nohup) a line every ``--log-every-s``
 seconds and after each evaluation, with steps, steps/s (counted from the end of the first
@@ -80,6 +83,9 @@ def parse_args(argv=None) -> argparse.Namespace:
                     help="hyperparameters in rl-zoo YAML format (default: %(default)s)")
     ap.add_argument("--resume", action="store_true",
                     help="continue the run in --out from its latest save")
+    ap.add_argument("--init-from", default=None, metavar="RUN",
+                    help="start from this run folder's best model and observation statistics "
+                         "(a warm start; the steps count from zero); not with --resume")
     ap.add_argument("--eval-set", default="val",
                     help="what model selection walks (default: %(default)s, the fixed "
                          "stratified val suite: the same episodes at every evaluation, for "
@@ -134,6 +140,9 @@ def _prepare(args) -> dict:
         from agents.constant import ConstantPolicy
 
         offset = ConstantPolicy.load(args.action_offset).action.tolist()
+    init = _init_from(args.init_from, offset, cfg) if args.init_from else None
+    if init and args.resume:
+        raise ValueError("--init-from starts a new run and --resume continues one: pass one")
     eval_suite = None
     if args.eval_set in STRATIFIED:
         eval_suite = eval_subset(suite(args.eval_set, 1), args.eval_episodes)
@@ -143,10 +152,27 @@ def _prepare(args) -> dict:
     for kwargs in (cfg["env_kwargs"], eval_kwargs):  # the env's own checks, with its words
         gym.make("BipedSlope-v0", **kwargs).close()
     n_envs = args.n_envs or cfg["n_envs"]
-    return {"cfg": cfg, "out": out, "save": save, "offset": offset, "n_envs": n_envs,
+    return {"cfg": cfg, "out": out, "save": save or init, "offset": offset, "n_envs": n_envs,
             "total": args.timesteps or cfg["n_timesteps"], "eval_kwargs": eval_kwargs,
             "eval_suite": eval_suite,
             "eval_episodes": len(eval_suite) if eval_suite else args.eval_episodes or 8}
+
+
+def _init_from(run: str, offset: list | None, cfg: dict) -> tuple[pathlib.Path, pathlib.Path]:
+    """(model, vecnormalize) of the run a warm start begins from, checked against this one."""
+    folder = pathlib.Path(run)
+    model, vn = folder / "best_model.zip", folder / "best_vecnormalize.pkl"
+    if not model.exists():
+        raise ValueError(f"--init-from {run}: no best_model.zip there")
+    if cfg["normalize"] is not None and not vn.exists():
+        raise ValueError(f"--init-from {run}: no best_vecnormalize.pkl beside its best model")
+    theirs = folder / "action_offset.json"
+    theirs = json.loads(theirs.read_text())["action"] if theirs.exists() else None
+    if (theirs is None) != (offset is None) or (
+            theirs is not None and not np.allclose(theirs, offset)):
+        raise ValueError(f"--init-from {run}: its action offset ({theirs}) is not this run's "
+                         f"--action-offset ({offset})")
+    return model, vn
 
 
 def eval_subset(specs: list, n: int | None) -> list:
@@ -168,10 +194,17 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     try:
         return _train(args, argv, run)
-    except BaseException:
+    except BaseException as e:
         if created and not (out / "model.zip").exists():
             shutil.rmtree(out, ignore_errors=True)  # a run that never started leaves nothing
+        if isinstance(e, WarmStartError):
+            print(f"error: {e}", file=sys.stderr)
+            return 2
         raise
+
+
+class WarmStartError(ValueError):
+    """``--init-from``'s model does not fit the config's policy (found when it is built)."""
 
 
 def _train(args, argv, run: dict) -> int:
@@ -207,11 +240,22 @@ def _train(args, argv, run: dict) -> int:
                                                tensorboard_log=str(out / "tb"))
         print(f"resuming {model_path} at {model.num_timesteps} steps")
     else:
-        if cfg["normalize"] is not None:
+        if cfg["normalize"] is not None and args.init_from:  # the earlier run's statistics
+            venv = VecNormalize.load(str(run["save"][1]), venv)
+            eval_env = VecNormalize.load(str(run["save"][1]), eval_env)
+            eval_env.training, eval_env.norm_reward = False, False
+        elif cfg["normalize"] is not None:
             venv = VecNormalize(venv, **cfg["normalize"])
             eval_env = VecNormalize(eval_env, training=False, norm_obs=True, norm_reward=False,
                                     gamma=cfg["normalize"]["gamma"])
         model = make_model(cfg, venv, args.seed, tensorboard_log=str(out / "tb"))
+        if args.init_from:  # this config's hyperparameters, the earlier run's weights
+            try:
+                model.set_parameters(str(run["save"][0]), device="cpu")
+            except (ValueError, RuntimeError) as e:
+                raise WarmStartError(f"--init-from {args.init_from}: its model does not fit this "
+                                 f"config's policy ({str(e).splitlines()[0]})") from None
+            print(f"starting from {run['save'][0]} (a warm start)")
 
     # PPO trains in whole rollouts: say what will actually run, and make the bar show it
     rollout = rollout_steps(cfg, n_envs)

@@ -38,13 +38,21 @@ def test_val_is_the_same_episodes_for_every_training_seed():
     assert [_key(s) for s in suite("val", 5, seed=3)] == first  # --episodes/--seed do not apply
 
 
-def test_heldout_and_val_share_no_episode():
-    val, heldout = stratified_suite("val"), stratified_suite("heldout")
+@pytest.mark.parametrize("role", ["val", "val_changing"])
+def test_heldout_and_the_selection_suites_share_no_episode(role):
+    val, heldout = stratified_suite(role), stratified_suite("heldout")
     assert len(heldout) >= 200
     assert not {_key(s) for s in val} & {_key(s) for s in heldout}
     assert not {s.seed for s in val} & {s.seed for s in heldout}
     assert not {s.terrain.segments for s in val if s.terrain.segments} & \
         {s.terrain.segments for s in heldout if s.terrain.segments}
+
+
+def test_val_changing_is_96_distinct_changing_courses_none_of_them_vals():
+    specs = suite("val_changing", 1)
+    assert [s.cell for s in specs] == [CHANGE] * 48 + [PATCH] * 48
+    assert len({_key(s) for s in specs}) == 96
+    assert not {s.seed for s in specs} & {s.seed for s in stratified_suite("val")}
 
 
 @pytest.mark.parametrize("role, per_cell, change", [("val", 3, 12), ("heldout", 5, 30)])
@@ -191,7 +199,7 @@ def test_suite_env_replays_the_episodes_in_order_and_rewinds():
     env.close()
 
 
-def test_training_draws_every_kind_of_cell_but_never_a_val_or_heldout_episode():
+def test_training_draws_every_kind_of_cell_but_never_a_selection_or_heldout_episode():
     from biped_slope_env.benchmark.stratified import COURSE_STEPS
     from biped_slope_env.benchmark.suite_env import StratifiedTrainEnv
 
@@ -204,7 +212,8 @@ def test_training_draws_every_kind_of_cell_but_never_a_val_or_heldout_episode():
         drawn.add((tuple(info["terrain"]), info["conditions"]["step_period_s"]))
     assert seen == {*FAMILIES, CHANGE}  # no patch course unless asked for
     fixed = {(s.terrain.segments, s.conditions["step_period_s"])
-             for s in stratified_suite("val") + stratified_suite("heldout")}
+             for s in stratified_suite("val") + stratified_suite("val_changing")
+             + stratified_suite("heldout")}
     assert not drawn & fixed
     env.close()
 

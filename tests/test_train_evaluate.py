@@ -305,6 +305,45 @@ def test_resume_keeps_the_earlier_evaluations_and_best_score(tiny_config, tmp_pa
     assert "--resume" in cfg["command"] and len(cfg["earlier_commands"]) == 1
 
 
+def test_a_warm_start_begins_from_the_earlier_runs_weights_with_its_own_config(
+        tiny_run, tiny_config, tmp_path):
+    """``--init-from``: the new run's policy is the earlier run's best model (with a learning
+    rate of zero it stays exactly that, where a fresh model of the same seed does not), its
+    steps count from zero, and a model of another shape or another offset is a one-line error."""
+    import torch
+
+    raw = yaml.safe_load(tiny_config.read_text())
+    raw["BipedSlope-v0"]["learning_rate"] = 0.0
+    frozen = tmp_path / "frozen.yml"
+    frozen.write_text(yaml.safe_dump(raw))
+    common = ["--timesteps", "64", "--n-envs", "1", "--seed", "3", "--config", str(frozen),
+              "--eval-freq", "64", "--eval-episodes", "1", "--no-progress"]
+    assert train.main([*common, "--out", str(tmp_path / "warm"), "--init-from",
+                       str(tiny_run)]) == 0
+    assert train.main([*common, "--out", str(tmp_path / "fresh")]) == 0
+
+    def weights(folder):
+        return load_policy(str(folder)).model.policy.state_dict()
+
+    source = weights(tiny_run / "best_model.zip")
+    assert all(torch.equal(v, weights(tmp_path / "warm" / "model.zip")[k])
+               for k, v in source.items())
+    assert not all(torch.equal(v, weights(tmp_path / "fresh" / "model.zip")[k])
+                   for k, v in source.items())
+    assert json.loads((tmp_path / "warm" / "summary.json").read_text())["timesteps"] == 64
+
+    const = tmp_path / "c.json"
+    const.write_text(json.dumps({"action": [0.5, -0.5, 0, 0, 0.25, 0]}))
+    assert train.main([*common, "--out", str(tmp_path / "off"), "--init-from", str(tiny_run),
+                       "--action-offset", str(const)]) == 2
+    raw["BipedSlope-v0"]["policy_kwargs"] = "dict(net_arch=[16])"
+    other = tmp_path / "other.yml"
+    other.write_text(yaml.safe_dump(raw))
+    assert train.main([*common, "--config", str(other), "--out", str(tmp_path / "shape"),
+                       "--init-from", str(tiny_run)]) == 2
+    assert not (tmp_path / "shape").exists() and not (tmp_path / "off").exists()
+
+
 def test_model_selection_takes_success_before_return(monkeypatch):
     """Issue 14: of two evaluations that disagree, the one with more successes is kept, even
     with the lower return; a later one with a higher return but fewer successes is not."""

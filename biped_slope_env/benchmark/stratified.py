@@ -33,6 +33,10 @@ on anything a run does.
   (``generation``); learners sample the env's own distribution.
 - ``val``: fixed. Model selection (``train.py``'s evaluation, choosing a schedule) uses it and
   nothing else: success rate first, return second.
+- ``val_changing``: fixed, only change and friction-patch courses (48 of each), for choosing
+  and judging what is meant to win there (issue 15's fourth goal): ``val`` has 24 of them, too
+  few to tell a few courses' difference from chance (session 30: the shipped seed walked 17 of
+  ``val``'s 24, the best constant 19, yet 72 and 80 of 96 train-role ones).
 - ``heldout``: drawn like ``val`` from seeds no development run touches; the README reports it
   once per shipped policy.
 
@@ -58,10 +62,11 @@ COURSE_STEPS = 14
 CHANGE = "change"  # the cell of the within-episode-change courses
 PATCH = "patch"  # the cell of the friction-patch courses
 PATCH_FRICTION = (0.1, 0.3)  # the patch's friction coefficient: from holding to sliding
-ROLE_SEEDS = {"train": 51_000, "val": 52_000, "heldout": 53_000}
+ROLE_SEEDS = {"train": 51_000, "val": 52_000, "val_changing": 52_100, "heldout": 53_000}
 # episodes per cell, change courses and patch courses per role
 # (heldout: 42 x 5 + 30 + 30 = 270 distinct episodes)
-DEFAULT_SIZES = {"train": (1, 6, 0), "val": (3, 12, 12), "heldout": (5, 30, 30)}
+DEFAULT_SIZES = {"train": (1, 6, 0), "val": (3, 12, 12), "val_changing": (0, 48, 48),
+                 "heldout": (5, 30, 30)}
 
 
 def cells() -> list[str]:

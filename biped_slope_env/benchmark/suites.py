@@ -64,16 +64,17 @@ _HARD = (
     ("5 kg, +7.18 deg", [(0.22, 7.18)], {"payload_kg": 5.0}),
 )
 
-SUITE_NAMES = (*SLOPE_SETS, "test", "val", "heldout", "train", "hard")
-STRATIFIED = ("val", "heldout")  # built by ``stratified.stratified_suite`` (their own seeds)
+SUITE_NAMES = (*SLOPE_SETS, "test", "val", "val_changing", "heldout", "train", "hard")
+# built by ``stratified.stratified_suite`` (their own seeds)
+STRATIFIED = ("val", "val_changing", "heldout")
 
 
 def suite(name: str, episodes: int, seed: int = 0, train_conditions: dict | None = None,
           perturb: bool = True) -> list[EpisodeSpec]:
     """``episodes`` seeded specs of a named suite (its terrains taken in turn).
 
-    ``val`` and ``heldout`` are the stratified suites (``stratified.py``): fixed episodes of
-    their own seeds, whatever ``episodes``, ``seed`` and ``perturb`` say.
+    ``val``, ``val_changing`` and ``heldout`` are the stratified suites (``stratified.py``):
+    fixed episodes of their own seeds, whatever ``episodes``, ``seed`` and ``perturb`` say.
 
     With ``perturb`` each episode of a named suite (not ``train``, which is random anyway) gets
     its own draw of ``PERTURBATION``; without it, the terrains and conditions are exact.
