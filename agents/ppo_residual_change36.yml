@@ -1,0 +1,37 @@
+# agents/ppo_residual_change.yml with the changing courses drawn less often: ppo_change.yml's
+# mixture (a friction patch 15% of the draws, a change course a quarter of the rest: 36% in all,
+# against 49%), for fine-tuning ppo_residual.yml's trained seeds (train.py --init-from). Why
+# (val and val_changing only): fine-tuned on the 49% mixture, seeds 0 and 1 walked 80 and 77 of
+# val_changing's 96 courses (their parents 71 and 72, the best constant 71), but seed 1 lost 9 of
+# val's 126 static episodes. Everything else is ppo_residual.yml's.
+#   python train.py --config agents/ppo_residual_change36.yml --init-from models/ppo --seed 111 \
+#       --out runs/residual_change36/s1 --timesteps 9000 --action-offset models/constant_strat.json
+BipedSlope-v0:
+  n_envs: 2
+  n_timesteps: !!float 3e4
+  policy: 'MlpPolicy'
+  normalize: "dict(norm_obs=True, norm_reward=False)"
+  n_steps: 128
+  batch_size: 64
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: !!float 3e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  # per-step exploration: std 0.6 action units, held for a whole step (a constant 0.4-0.8
+  # units away is within reach)
+  policy_kwargs: "dict(log_std_init=-0.5, ortho_init=True, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  env_wrapper:  # rl-zoo's form: {class: its arguments}; the draw order is patch, then change
+    biped_slope_env.benchmark.suite_env.StratifiedTrainEnv: {change_fraction: 0.25, patch_fraction: 0.15}
+  env_kwargs:
+    controller_obs: true
+    step_obs: true
+    decision: step
+    terminate_on_success: true
+    course_steps: 14
+    reward_weights: {progress: 10.0, alive: 0.0, torso: 0.5, cog: 0.01, energy: 0.001,
+                     action_rate: 0.05, fall: 50.0, success: 100.0, stall: 50.0}
+  residual_cost: 1.0
