@@ -253,8 +253,8 @@ def _train(args, argv, run: dict) -> int:
             try:
                 model.set_parameters(str(run["save"][0]), device="cpu")
             except (ValueError, RuntimeError) as e:
-                raise WarmStartError(f"--init-from {args.init_from}: its model does not fit this "
-                                 f"config's policy ({str(e).splitlines()[0]})") from None
+                raise WarmStartError(f"--init-from {args.init_from}: its model does not fit "
+                                     f"this config's policy ({str(e).splitlines()[0]})") from None
             print(f"starting from {run['save'][0]} (a warm start)")
 
     # PPO trains in whole rollouts: say what will actually run, and make the bar show it
