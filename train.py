@@ -152,7 +152,8 @@ def _prepare(args) -> dict:
     for kwargs in (cfg["env_kwargs"], eval_kwargs):  # the env's own checks, with its words
         gym.make("BipedSlope-v0", **kwargs).close()
     n_envs = args.n_envs or cfg["n_envs"]
-    return {"cfg": cfg, "out": out, "save": save or init, "offset": offset, "n_envs": n_envs,
+    return {"cfg": cfg, "out": out, "save": save, "init": init, "offset": offset,
+            "n_envs": n_envs,
             "total": args.timesteps or cfg["n_timesteps"], "eval_kwargs": eval_kwargs,
             "eval_suite": eval_suite,
             "eval_episodes": len(eval_suite) if eval_suite else args.eval_episodes or 8}
@@ -240,22 +241,22 @@ def _train(args, argv, run: dict) -> int:
                                                tensorboard_log=str(out / "tb"))
         print(f"resuming {model_path} at {model.num_timesteps} steps")
     else:
-        if cfg["normalize"] is not None and args.init_from:  # the earlier run's statistics
-            venv = VecNormalize.load(str(run["save"][1]), venv)
-            eval_env = VecNormalize.load(str(run["save"][1]), eval_env)
+        if cfg["normalize"] is not None and run["init"]:  # the earlier run's statistics
+            venv = VecNormalize.load(str(run["init"][1]), venv)
+            eval_env = VecNormalize.load(str(run["init"][1]), eval_env)
             eval_env.training, eval_env.norm_reward = False, False
         elif cfg["normalize"] is not None:
             venv = VecNormalize(venv, **cfg["normalize"])
             eval_env = VecNormalize(eval_env, training=False, norm_obs=True, norm_reward=False,
                                     gamma=cfg["normalize"]["gamma"])
         model = make_model(cfg, venv, args.seed, tensorboard_log=str(out / "tb"))
-        if args.init_from:  # this config's hyperparameters, the earlier run's weights
+        if run["init"]:  # this config's hyperparameters, the earlier run's weights
             try:
-                model.set_parameters(str(run["save"][0]), device="cpu")
+                model.set_parameters(str(run["init"][0]), device="cpu")
             except (ValueError, RuntimeError) as e:
                 raise WarmStartError(f"--init-from {args.init_from}: its model does not fit "
                                      f"this config's policy ({str(e).splitlines()[0]})") from None
-            print(f"starting from {run['save'][0]} (a warm start)")
+            print(f"starting from {run['init'][0]} (a warm start)")
 
     # PPO trains in whole rollouts: say what will actually run, and make the bar show it
     rollout = rollout_steps(cfg, n_envs)

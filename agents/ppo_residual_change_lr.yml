@@ -1,8 +1,9 @@
 # agents/ppo_residual_change.yml at a third of the learning rate (1e-4, not 3e-4), for
 # fine-tuning ppo_residual.yml's trained seeds (train.py --init-from) with less drift from them.
 # Why (val and val_changing only): fine-tuned at 3e-4, on the 49% or the 36% mixture of changing
-# courses, four seeds gained 5-9 of val_changing's 96 courses over their parents but lost up to
-# 13 of val's 126 static episodes. Everything else is ppo_residual_change.yml's.
+# courses, four seeds gained 5-9 of val_changing's 96 courses over their parents, but the
+# seed-1 fine-tunes lost 8-9 of val's 126 static episodes to their parent and the seed-0 ones
+# -6 to +3. Everything else is ppo_residual_change.yml's.
 #   python train.py --config agents/ppo_residual_change_lr.yml --init-from models/ppo --seed 121 \
 #       --out runs/residual_change_lr/s1 --timesteps 9000 --action-offset models/constant_strat.json
 BipedSlope-v0:

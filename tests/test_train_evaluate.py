@@ -332,6 +332,17 @@ def test_a_warm_start_begins_from_the_earlier_runs_weights_with_its_own_config(
                    for k, v in source.items())
     assert json.loads((tmp_path / "warm" / "summary.json").read_text())["timesteps"] == 64
 
+    def observations_counted(path):  # VecNormalize's running count of observations
+        import pickle
+
+        with open(path, "rb") as f:
+            return pickle.load(f).obs_rms.count
+
+    # the statistics go on from the earlier run's: its count plus what this run saw
+    fresh = observations_counted(tmp_path / "fresh" / "vecnormalize.pkl")
+    assert observations_counted(tmp_path / "warm" / "vecnormalize.pkl") == pytest.approx(
+        observations_counted(tiny_run / "best_vecnormalize.pkl") + fresh - 1e-4)
+
     const = tmp_path / "c.json"
     const.write_text(json.dumps({"action": [0.5, -0.5, 0, 0, 0.25, 0]}))
     assert train.main([*common, "--out", str(tmp_path / "off"), "--init-from", str(tiny_run),
@@ -342,6 +353,24 @@ def test_a_warm_start_begins_from_the_earlier_runs_weights_with_its_own_config(
     assert train.main([*common, "--config", str(other), "--out", str(tmp_path / "shape"),
                        "--init-from", str(tiny_run)]) == 2
     assert not (tmp_path / "shape").exists() and not (tmp_path / "off").exists()
+
+
+def test_the_fine_tuning_configs_are_ppo_residual_yml_but_for_what_they_say():
+    """The three fine-tuning configs (issue 15, "Toward goal 4") are copies of
+    agents/ppo_residual.yml; the README's rows compare them, so each may differ from it only in
+    its draw of changing courses (and the last in its learning rate)."""
+    base = load_config(ROOT / "agents" / "ppo_residual.yml")
+    wrapper = "biped_slope_env.benchmark.suite_env.StratifiedTrainEnv"
+    for name, change, lr in (("ppo_residual_change", 0.4, 3e-4),
+                             ("ppo_residual_change36", 0.25, 3e-4),
+                             ("ppo_residual_change_lr", 0.4, 1e-4)):
+        cfg = load_config(ROOT / "agents" / f"{name}.yml")
+        assert cfg["env_wrapper"] == [[wrapper, {"change_fraction": change,
+                                                 "patch_fraction": 0.15}]]
+        assert cfg["hyperparams"]["learning_rate"] == lr
+        same = {**cfg, "env_wrapper": base["env_wrapper"],
+                "hyperparams": {**cfg["hyperparams"], "learning_rate": 3e-4}}
+        assert same == base, name
 
 
 def test_model_selection_takes_success_before_return(monkeypatch):
