@@ -143,6 +143,7 @@ def _prepare(args) -> dict:
     init = _init_from(args.init_from, offset, cfg) if args.init_from else None
     if init and args.resume:
         raise ValueError("--init-from starts a new run and --resume continues one: pass one")
+    anchor = _anchor(args, cfg, out)
     eval_suite = None
     if args.eval_set in STRATIFIED:
         eval_suite = eval_subset(suite(args.eval_set, 1), args.eval_episodes)
@@ -150,10 +151,14 @@ def _prepare(args) -> dict:
     else:
         eval_kwargs = {**cfg["env_kwargs"], "slope_set": args.eval_set}
     for kwargs in (cfg["env_kwargs"], eval_kwargs):  # the env's own checks, with its words
-        gym.make("BipedSlope-v0", **kwargs).close()
+        env = gym.make("BipedSlope-v0", **kwargs)
+        n_obs = env.observation_space.shape[0]
+        env.close()
+    if init and cfg["normalize"] is not None:
+        _check_statistics(args.init_from, init[1], n_obs, cfg)
     n_envs = args.n_envs or cfg["n_envs"]
-    return {"cfg": cfg, "out": out, "save": save, "init": init, "offset": offset,
-            "n_envs": n_envs,
+    return {"cfg": cfg, "out": out, "save": save, "init": init, "anchor": anchor,
+            "offset": offset, "n_envs": n_envs,
             "total": args.timesteps or cfg["n_timesteps"], "eval_kwargs": eval_kwargs,
             "eval_suite": eval_suite,
             "eval_episodes": len(eval_suite) if eval_suite else args.eval_episodes or 8}
@@ -174,6 +179,42 @@ def _init_from(run: str, offset: list | None, cfg: dict) -> tuple[pathlib.Path, 
         raise ValueError(f"--init-from {run}: its action offset ({theirs}) is not this run's "
                          f"--action-offset ({offset})")
     return model, vn
+
+
+def _check_statistics(run: str, path: pathlib.Path, n_obs: int, cfg: dict) -> None:
+    """A warm start's observation statistics must be for this config's observation."""
+    import pickle
+
+    if cfg["privileged_critic"]:
+        from agents.privileged import PRIVILEGED
+
+        n_obs += len(PRIVILEGED)
+    try:
+        with open(path, "rb") as f:
+            shape = pickle.load(f).obs_rms.mean.shape
+    except Exception as e:  # noqa: BLE001  (any unpickling failure means a bad file)
+        raise ValueError(f"--init-from {run}: {path.name} cannot be read: {e}") from None
+    if shape != (n_obs,):
+        raise ValueError(f"--init-from {run}: its observation statistics are for observations "
+                         f"of shape {shape}, this config's env gives ({n_obs},)")
+
+
+def _anchor(args, cfg: dict, out: pathlib.Path) -> tuple[str, float] | None:
+    """(parent run, cost) for a config's ``anchor_cost`` (agents/anchor.py): the run
+    ``--init-from`` names, or on ``--resume`` the one the run began from."""
+    if not cfg["anchor_cost"]:
+        return None
+    parent = args.init_from
+    if args.resume and (out / "config.yml").exists():
+        parent = (yaml.safe_load((out / "config.yml").read_text()) or {}).get(
+            "args", {}).get("init_from")
+    if parent is None:
+        raise ValueError(f"{args.config}: anchor_cost needs --init-from RUN, the run whose "
+                         "policy it anchors to")
+    from agents.sb3 import SB3Policy
+
+    SB3Policy(parent)  # loads, or a one-line PolicyError (a ValueError)
+    return parent, cfg["anchor_cost"]
 
 
 def eval_subset(specs: list, n: int | None) -> list:
@@ -226,11 +267,11 @@ def _train(args, argv, run: dict) -> int:
     venv = make_vec_env(cfg["env_kwargs"], n_envs, args.seed, normalize=None,
                         action_offset=offset, env_wrapper=cfg["env_wrapper"],
                         privileged=cfg["privileged_critic"],
-                        residual_cost=cfg["residual_cost"])
+                        residual_cost=cfg["residual_cost"], anchor=run["anchor"])
     eval_env = make_vec_env(eval_kwargs, 1, args.seed + 10_000, normalize=None,
                             action_offset=offset, suite=run["eval_suite"],
                             privileged=cfg["privileged_critic"],
-                            residual_cost=cfg["residual_cost"])
+                            residual_cost=cfg["residual_cost"], anchor=run["anchor"])
     if args.resume:
         model_path, vn_path = run["save"]
         if cfg["normalize"] is not None:

@@ -30,7 +30,7 @@ ENV_ID = "BipedSlope-v0"
 QUALIFIED_ID = "biped_slope_env:BipedSlope-v0"  # imports the package in worker processes
 DEFAULT_CONFIG = pathlib.Path(__file__).with_name("ppo.yml")
 _ZOO_ONLY = ("n_envs", "n_timesteps", "normalize", "env_kwargs", "policy", "env_wrapper",
-             "privileged_critic", "residual_cost")
+             "privileged_critic", "residual_cost", "anchor_cost")
 
 
 def _eval_dict(text: str, key: str) -> dict:
@@ -76,13 +76,13 @@ def _wrapper(spec, path) -> list | None:
     return out
 
 
-def _residual_cost(value, path) -> float:
+def _cost(value, path, key: str) -> float:
     try:
         cost = float(value)
     except (TypeError, ValueError):
         cost = float("nan")
     if not (math.isfinite(cost) and cost >= 0):
-        raise ValueError(f"{path}: residual_cost must be a number >= 0, got {value!r}")
+        raise ValueError(f"{path}: {key} must be a number >= 0, got {value!r}")
     return cost
 
 
@@ -109,7 +109,10 @@ def load_config(path: str | pathlib.Path = DEFAULT_CONFIG, env_id: str = ENV_ID)
         # the critic sees the true conditions, the actor does not (agents/privileged.py)
         "privileged_critic": bool(hp.get("privileged_critic", False)),
         # a cost per decision on the policy's residual, cost × mean(a²) (offset_wrapper_class)
-        "residual_cost": _residual_cost(hp.get("residual_cost", 0.0), path),
+        "residual_cost": _cost(hp.get("residual_cost", 0.0), path, "residual_cost"),
+        # a cost per decision on leaving the warm start's policy (agents/anchor.py; needs
+        # train.py --init-from, the run it anchors to)
+        "anchor_cost": _cost(hp.get("anchor_cost", 0.0), path, "anchor_cost"),
     }
     norm = hp.get("normalize", False)
     if isinstance(norm, str):
@@ -168,7 +171,8 @@ def rollout_steps(cfg: dict, n_envs: int) -> int:
 
 def make_vec_env(env_kwargs: dict, n_envs: int, seed: int, normalize: dict | None = None,
                  training: bool = True, action_offset=None, suite=None, env_wrapper=None,
-                 privileged: bool = False, residual_cost: float = 0.0):
+                 privileged: bool = False, residual_cost: float = 0.0,
+                 anchor: tuple[str, float] | None = None):
     """Vectorized, monitored (and normalized) BipedSlope-v0 envs, each seeded ``seed + i``;
     with ``action_offset``, the policy acts as a residual around that fixed action; with
     ``suite`` (a list of ``EpisodeSpec``), every env replays those episodes in order
@@ -176,7 +180,9 @@ def make_vec_env(env_kwargs: dict, n_envs: int, seed: int, normalize: dict | Non
     key, as ``load_config`` lists it: ``[module.Class, kwargs]`` pairs) wraps each env first;
     ``privileged`` appends the true conditions for an asymmetric critic (``agents.privileged``);
     ``residual_cost`` charges each decision ``residual_cost × mean(a²)`` for the policy's action
-    ``a`` (its residual around the offset, or around the hand-tuned gains without one).
+    ``a`` (its residual around the offset, or around the hand-tuned gains without one);
+    ``anchor`` = ``(run folder, cost)`` charges each decision ``cost × mean((a − a_parent)²)``
+    for leaving that run's policy (``agents.anchor.ParentAnchor``).
     """
     from stable_baselines3.common.env_util import make_vec_env as sb3_make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
@@ -185,12 +191,15 @@ def make_vec_env(env_kwargs: dict, n_envs: int, seed: int, normalize: dict | Non
     wrap = {}
     if residual_cost and action_offset is None:
         action_offset = [0.0] * 6  # the residual is then the action itself
-    if action_offset is not None or suite is not None or env_wrapper is not None or privileged:
+    if (action_offset is not None or suite is not None or env_wrapper is not None or privileged
+            or anchor is not None):
         wrap = {"wrapper_class": _wrap_env,
                 "wrapper_kwargs": {"offset": None if action_offset is None else
                                    list(action_offset), "suite": suite,
                                    "env_wrapper": env_wrapper, "privileged": privileged,
-                                   "residual_cost": residual_cost}}
+                                   "residual_cost": residual_cost,
+                                   "anchor": None if anchor is None else
+                                   (str(anchor[0]), float(anchor[1]))}}
     # never fork a parent that runs torch's threads (biped_slope_env.workers)
     vec_kwargs = {"start_method": START_METHOD} if n_envs > 1 else None
     venv = sb3_make_vec_env(QUALIFIED_ID, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs,
@@ -244,9 +253,10 @@ def atomic_checkpoint_callback(*args, **kwargs):
 
 
 def _wrap_env(env, offset=None, suite=None, env_wrapper=None, privileged=False,
-              residual_cost=0.0):
+              residual_cost=0.0, anchor=None):
     """The config's wrapper, the suite replay (they own the resets), the true conditions for
-    an asymmetric critic, the action offset (and the cost on the residual around it)."""
+    an asymmetric critic, the action offset (and the cost on the residual around it), the cost
+    on leaving a parent policy (outermost: it sees the policy's own action)."""
     if env_wrapper is not None:
         import importlib
 
@@ -263,6 +273,10 @@ def _wrap_env(env, offset=None, suite=None, env_wrapper=None, privileged=False,
         env = PrivilegedObservation(env)
     if offset is not None:
         env = offset_wrapper_class()(env, offset, residual_cost)
+    if anchor is not None:
+        from agents.anchor import ParentAnchor
+
+        env = ParentAnchor(env, anchor[0], anchor[1], offset)
     return env
 
 

@@ -306,10 +306,11 @@ def test_resume_keeps_the_earlier_evaluations_and_best_score(tiny_config, tmp_pa
 
 
 def test_a_warm_start_begins_from_the_earlier_runs_weights_with_its_own_config(
-        tiny_run, tiny_config, tmp_path):
+        tiny_run, tiny_config, tmp_path, capsys):
     """``--init-from``: the new run's policy is the earlier run's best model (with a learning
     rate of zero it stays exactly that, where a fresh model of the same seed does not), its
-    steps count from zero, and a model of another shape or another offset is a one-line error."""
+    steps count from zero, and a model of another shape, another offset or statistics of
+    another observation is a one-line error."""
     import torch
 
     raw = yaml.safe_load(tiny_config.read_text())
@@ -353,6 +354,15 @@ def test_a_warm_start_begins_from_the_earlier_runs_weights_with_its_own_config(
     assert train.main([*common, "--config", str(other), "--out", str(tmp_path / "shape"),
                        "--init-from", str(tiny_run)]) == 2
     assert not (tmp_path / "shape").exists() and not (tmp_path / "off").exists()
+    raw["BipedSlope-v0"].pop("policy_kwargs")  # another observation, 42 numbers, not 35
+    raw["BipedSlope-v0"]["env_kwargs"] = {"slope_set": "train", "controller_obs": True}
+    other.write_text(yaml.safe_dump(raw))
+    capsys.readouterr()
+    assert train.main([*common, "--config", str(other), "--out", str(tmp_path / "obs"),
+                       "--init-from", str(tiny_run)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "observation statistics are for observations of shape (35,)" in err
+    assert len(err.splitlines()) == 1 and not (tmp_path / "obs").exists()
 
 
 def test_the_fine_tuning_configs_are_ppo_residual_yml_but_for_what_they_say():
@@ -371,6 +381,60 @@ def test_the_fine_tuning_configs_are_ppo_residual_yml_but_for_what_they_say():
         same = {**cfg, "env_wrapper": base["env_wrapper"],
                 "hyperparams": {**cfg["hyperparams"], "learning_rate": 3e-4}}
         assert same == base, name
+    anchored = load_config(ROOT / "agents" / "ppo_residual_change_anchor.yml")
+    assert anchored["anchor_cost"] == 1.0 and "anchor_cost" not in anchored["hyperparams"]
+    assert {**anchored, "anchor_cost": 0.0} == load_config(
+        ROOT / "agents" / "ppo_residual_change.yml")
+
+
+def test_an_anchor_charges_each_decision_for_leaving_the_parent_policy(
+        tiny_run, tiny_config, tmp_path, monkeypatch):
+    """``anchor_cost`` (agents/anchor.py): the parent's own action on the observation the policy
+    saw is free, any other costs cost × mean((a − a_parent)²) as the env receives them, and the
+    observations and gains are untouched; train.py anchors to ``--init-from``'s run, on
+    ``--resume`` to the run it began from, and without a parent stops with a one-line error."""
+    import numpy as np
+
+    from agents.ppo import make_vec_env
+
+    parent = SB3Policy(str(tiny_run))
+    kwargs = {"slope_set": "train", "course_steps": 3}
+    plain = make_vec_env(kwargs, 1, seed=4)
+    anchored = make_vec_env(kwargs, 1, seed=4, anchor=(str(tiny_run), 2.0))
+    obs = plain.reset()
+    assert np.array_equal(obs, anchored.reset())
+    for other in (False, True, False):
+        mine, _ = parent.predict(parent.normalize_obs(obs[0]))
+        act = np.clip(mine + (0.3 if other else 0.0), -1, 1)[None].astype(np.float32)
+        o1, r1, _, i1 = plain.step(act)
+        o2, r2, _, i2 = anchored.step(act)
+        want = 2.0 * float(np.mean((act[0] - mine) ** 2))
+        assert i2[0]["anchor_cost"] == pytest.approx(want, abs=1e-6)
+        assert r1[0] - r2[0] == pytest.approx(want, abs=1e-5)
+        assert (want > 0.01) == other
+        assert np.array_equal(o1, o2) and i1[0]["gains"] == i2[0]["gains"]
+        obs = o1
+
+    raw = yaml.safe_load(tiny_config.read_text())
+    raw["BipedSlope-v0"]["anchor_cost"] = 0.5
+    cfg = tmp_path / "anchor.yml"
+    cfg.write_text(yaml.safe_dump(raw))
+    common = ["--timesteps", "64", "--n-envs", "1", "--config", str(cfg), "--eval-freq", "64",
+              "--eval-episodes", "1", "--no-progress"]
+    assert train.main([*common, "--out", str(tmp_path / "none")]) == 2  # no parent named
+    assert not (tmp_path / "none").exists()
+    seen = []
+    real = train.make_vec_env
+
+    def spy(*args, **kw):
+        seen.append(kw.get("anchor"))
+        return real(*args, **kw)
+
+    monkeypatch.setattr(train, "make_vec_env", spy)
+    assert train.main([*common, "--out", str(tmp_path / "a"), "--init-from", str(tiny_run)]) == 0
+    assert train.main([*common[:1], "128", *common[2:], "--out", str(tmp_path / "a"),
+                       "--resume"]) == 0
+    assert seen == [(str(tiny_run), 0.5)] * 4  # training and evaluation envs, both runs
 
 
 def test_model_selection_takes_success_before_return(monkeypatch):
