@@ -3,8 +3,9 @@
 # 34%; ppo_residual.yml: 0% and 12.5%), for fine-tuning its trained seeds (train.py --init-from).
 # Why (train-role courses, never val or heldout): on 48 change courses the shipped seed walks
 # 29, the best constant 36; it falls a step or two after the load is picked up, with gains the
-# constant does not use. Everything else is ppo_residual.yml's.
-#   python train.py --config agents/ppo_residual_change.yml --init-from models/ppo --seed 101 \
+# constant does not use. Everything else is ppo_residual.yml's. Its five fine-tuned seeds are
+# models/ppo (seed 2, shipped) and models/ppo_seeds/sN, from models/ppo_residual_30k/sN.
+#   python train.py --config agents/ppo_residual_change.yml --init-from models/ppo_residual_30k/s1 --seed 101 \
 #       --out runs/residual_change/s1 --timesteps 9000 --action-offset models/constant_strat.json
 BipedSlope-v0:
   n_envs: 2

@@ -4,7 +4,7 @@
 # (val and val_changing only): fine-tuned on the 49% mixture, seeds 0 and 1 walked 80 and 77 of
 # val_changing's 96 courses (their parents 71 and 72, the best constant 71), but seed 1 lost 9 of
 # val's 126 static episodes. Everything else is ppo_residual.yml's.
-#   python train.py --config agents/ppo_residual_change36.yml --init-from models/ppo --seed 111 \
+#   python train.py --config agents/ppo_residual_change36.yml --init-from models/ppo_residual_30k/s1 --seed 111 \
 #       --out runs/residual_change36/s1 --timesteps 9000 --action-offset models/constant_strat.json
 BipedSlope-v0:
   n_envs: 2

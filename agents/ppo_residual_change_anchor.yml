@@ -5,8 +5,9 @@
 # Why (val, val_changing): at 3e-4 the fine-tunes gained 1-9 changing courses of 96 over their
 # parents and lost up to 9 of 126 static val episodes; at 1e-4 they kept the static ones but
 # gained too little. The anchor charges a departure from the parent wherever it does not pay.
-# Everything else is ppo_residual_change.yml's.
-#   python train.py --config agents/ppo_residual_change_anchor.yml --init-from models/ppo \
+# Everything else is ppo_residual_change.yml's. Screened on seeds 0-1, not kept (val 0.893, 0.853;
+# val_changing 75, 74): the static loss it was for was the parents' selection on val (README).
+#   python train.py --config agents/ppo_residual_change_anchor.yml --init-from models/ppo_residual_30k/s1 \
 #       --seed 131 --out runs/residual_change_anchor/s1 --timesteps 9000 \
 #       --action-offset models/constant_strat.json
 BipedSlope-v0:

@@ -4,7 +4,7 @@
 # courses, four seeds gained 5-9 of val_changing's 96 courses over their parents, but the
 # seed-1 fine-tunes lost 8-9 of val's 126 static episodes to their parent and the seed-0 ones
 # -6 to +3. Everything else is ppo_residual_change.yml's.
-#   python train.py --config agents/ppo_residual_change_lr.yml --init-from models/ppo --seed 121 \
+#   python train.py --config agents/ppo_residual_change_lr.yml --init-from models/ppo_residual_30k/s1 --seed 121 \
 #       --out runs/residual_change_lr/s1 --timesteps 9000 --action-offset models/constant_strat.json
 BipedSlope-v0:
   n_envs: 2

@@ -40,10 +40,13 @@ def score_matrices(episodes: list[dict], suite: str | None = None) -> tuple[dict
     return out, cells
 
 
-def summarise(scores: dict, learned: str, reps: int = 2000) -> dict:
+def summarise(scores: dict, learned: str, reps: int = 2000, ignore: tuple = ()) -> dict:
+    """``ignore``: policies whose name contains one of these are left out (another
+    configuration's runs in the same files), neither learned runs nor contenders."""
     from rliable import library as rly
     from rliable import metrics
 
+    scores = {k: v for k, v in scores.items() if not any(i in k for i in ignore)}
     runs = [k for k in scores if learned in k]
     if not runs:
         raise ValueError(f"no policy name contains {learned!r}")
@@ -79,6 +82,9 @@ def main(argv=None) -> int:
     ap.add_argument("episodes", nargs="+",
                     help="evaluate.py episodes.json files on one stratified suite")
     ap.add_argument("--learned", default="ppo:", help="what the learned runs' names contain")
+    ap.add_argument("--ignore", action="append", default=[], metavar="TEXT",
+                    help="leave out the policies whose names contain this (e.g. another "
+                         "configuration's seeds in the same file); repeatable")
     ap.add_argument("--suite", default=None, help="only this set's episodes (default: all)")
     ap.add_argument("--out", default=None, help="Markdown (and .json beside it) to write")
     args = ap.parse_args(argv)
@@ -90,7 +96,7 @@ def main(argv=None) -> int:
                 raise SystemExit(f"error: policy {name!r} is in both {owner[name]} and {f}")
         episodes += eps
     scores, _ = score_matrices(episodes, args.suite)
-    summary = summarise(scores, args.learned)
+    summary = summarise(scores, args.learned, ignore=tuple(args.ignore))
     text = markdown(summary)
     print(text)
     if args.out:

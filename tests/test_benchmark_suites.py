@@ -256,9 +256,9 @@ def test_training_can_draw_the_fast_gaits_more_often_without_changing_the_defaul
 def test_the_shipped_policy_walks_where_the_best_fixed_gains_fall():
     """``models/ppo``, loaded as ``evaluate.py`` loads it (its VecNormalize statistics, action
     offset and observation settings), walks a ``val`` ridge at T = 2.76 s with a 4 kg payload
-    on which the best constant falls at step 7 (``results/val_residual`` and
-    ``results/val_now`` in the README's issue-15 section): the shipped file is the policy the
-    README reports."""
+    on which the best constant falls at step 7 (``results/val_rc234`` and
+    ``results/val_now`` in the README's issue-15 section; the 30k seed shipped before walked it
+    too): the shipped file is the policy the README reports."""
     spec = next(s for s in stratified_suite("val") if s.seed == 1138075508)
     assert spec.cell == "ridge|T2.3-3.0|2.5-5kg"
     ppo = run_job(("models/ppo", spec, False, False))

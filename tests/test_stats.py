@@ -59,8 +59,9 @@ def test_rliable_summary_of_seeds_on_a_known_case():
     cells = 8
     scores = {"ppo:s0": np.full((1, cells), 1.0), "ppo:s1": np.full((1, cells), 0.8),
               "contender": np.full((1, cells), 0.2)}
-    out = summarise(scores, "ppo:", reps=200)
-    assert out["runs"] == ["ppo:s0", "ppo:s1"]
+    out = summarise({**scores, "ppo_other:s0": np.zeros((1, cells))}, "ppo:", reps=200,
+                    ignore=("ppo_other:",))  # another configuration's run: left out
+    assert out["runs"] == ["ppo:s0", "ppo:s1"] and "ppo_other:s0" not in out["iqm"]
     assert out["probability_of_improvement"]["contender"][0] == pytest.approx(1.0)
     assert out["iqm"]["contender"][0] == pytest.approx(0.2)
     assert 0.8 <= out["iqm"]["learned"][0] <= 1.0

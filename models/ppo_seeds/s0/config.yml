@@ -1,21 +1,22 @@
 args:
-  out: /work/main/runs/sweep_residual/s0
-  timesteps: 30000
+  out: runs/residual_change/s0
+  timesteps: 9000
   n_envs: 1
-  seed: 0
-  config: /work/main/runs/sweep_residual/s0.yml
+  seed: 100
+  config: agents/ppo_residual_change.yml
   resume: false
+  init_from: models/ppo_seeds/s0
   eval_set: val
   eval_freq: 3000
   eval_episodes: 43
   checkpoint_freq: 3000
-  action_offset: /work/main/models/constant_strat.json
-  no_progress: true
+  action_offset: models/constant_strat.json
+  no_progress: false
   log_every_s: 60.0
 n_envs: 1
-total_timesteps: 30000
-timesteps_run_to: 30080
-config_file: /work/main/runs/sweep_residual/s0.yml
+total_timesteps: 9000
+timesteps_run_to: 9088
+config_file: agents/ppo_residual_change.yml
 config:
   n_envs: 2
   n_timesteps: 30000
@@ -42,7 +43,8 @@ config:
     gamma: 0.99
   env_wrapper:
   - - biped_slope_env.benchmark.suite_env.StratifiedTrainEnv
-    - {}
+    - change_fraction: 0.4
+      patch_fraction: 0.15
   privileged_critic: false
   residual_cost: 1.0
   hyperparams:
@@ -92,7 +94,6 @@ versions:
   numba: 0.68.1
   stable-baselines3: 2.9.2
   torch: 2.13.0+cpu
-command: python train.py --config /work/main/runs/sweep_residual/s0.yml --seed 0 --out
-  /work/main/runs/sweep_residual/s0 --n-envs 1 --no-progress --timesteps 30000 --eval-freq
-  3000 --eval-episodes 43 --action-offset /work/main/models/constant_strat.json --checkpoint-freq
-  3000
+command: python train.py --config agents/ppo_residual_change.yml --init-from models/ppo_seeds/s0
+  --seed 100 --out runs/residual_change/s0 --timesteps 9000 --n-envs 1 --eval-freq
+  3000 --eval-episodes 43 --checkpoint-freq 3000 --action-offset models/constant_strat.json

@@ -1,10 +1,11 @@
 args:
-  out: models/candidates/residual_s3
-  timesteps: 30000
+  out: runs/residual_change/s3
+  timesteps: 9000
   n_envs: 1
-  seed: 3
-  config: agents/ppo_residual.yml
-  resume: true
+  seed: 103
+  config: agents/ppo_residual_change.yml
+  resume: false
+  init_from: models/ppo_seeds/s3
   eval_set: val
   eval_freq: 3000
   eval_episodes: 43
@@ -13,9 +14,9 @@ args:
   no_progress: false
   log_every_s: 60.0
 n_envs: 1
-total_timesteps: 30000
-timesteps_run_to: 30048
-config_file: agents/ppo_residual.yml
+total_timesteps: 9000
+timesteps_run_to: 9088
+config_file: agents/ppo_residual_change.yml
 config:
   n_envs: 2
   n_timesteps: 30000
@@ -42,9 +43,11 @@ config:
     gamma: 0.99
   env_wrapper:
   - - biped_slope_env.benchmark.suite_env.StratifiedTrainEnv
-    - {}
+    - change_fraction: 0.4
+      patch_fraction: 0.15
   privileged_critic: false
   residual_cost: 1.0
+  anchor_cost: 0.0
   hyperparams:
     n_steps: 128
     batch_size: 64
@@ -92,11 +95,6 @@ versions:
   numba: 0.68.1
   stable-baselines3: 2.9.2
   torch: 2.13.0+cpu
-command: python train.py --out models/candidates/residual_s3 --resume --seed 3 --timesteps
-  30000 --config agents/ppo_residual.yml --n-envs 1 --eval-freq 3000 --eval-episodes
-  43 --checkpoint-freq 3000 --action-offset models/constant_strat.json
-earlier_commands:
-- python train.py --config /work/main/runs/sweep_residual_b/s3.yml --seed 3 --out
-  /work/main/runs/sweep_residual_b/s3 --n-envs 1 --no-progress --timesteps 30000 --eval-freq
-  3000 --eval-episodes 43 --action-offset /work/main/models/constant_strat.json --checkpoint-freq
-  3000
+command: python train.py --config agents/ppo_residual_change.yml --init-from models/ppo_seeds/s3
+  --seed 103 --out runs/residual_change/s3 --n-envs 1 --timesteps 9000 --eval-freq
+  3000 --eval-episodes 43 --checkpoint-freq 3000 --action-offset models/constant_strat.json
