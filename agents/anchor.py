@@ -12,6 +12,14 @@ remedy for forgetting when a pretrained policy is fine-tuned (a KL or behaviour-
 the pretrained policy), here as a reward term so that PPO itself is unchanged.
 
 The parent sees only what the policy sees (this wrapper's observations): no ground truth.
+
+What the data said (README, "Toward goal 4"): screened on seeds 0-1 at cost 1.0
+(``agents/ppo_residual_change_anchor.yml``) it gained fewer changing courses than the plain
+fine-tune (75, 74 of 96 against 80, 77) and seed 1 still walked 109 of 126 static ``val``
+episodes. The premise above did not hold: on a fresh ``train``-role draw of the static cells the
+plain fine-tunes are level with their parents (seed 1's parent 115, its fine-tunes 111-117);
+the parents had been picked as the best two of five on ``val`` itself. The lever is kept for
+what it does, not used by the shipped policy.
 """
 
 from __future__ import annotations
