@@ -5,7 +5,7 @@
 Everything a run writes goes to ``--out``:
 
     model.zip, vecnormalize.pkl         the latest model and its observation/reward statistics
-    best_model.zip, best_vecnormalize.pkl   the best on val: success rate first, return second
+    best_model.zip, best_vecnormalize.pkl   the best on --eval-set: success rate first, then return
     checkpoints/                        periodic checkpoints (model + VecNormalize)
     tb/                                 TensorBoard logs (tensorboard --logdir runs/)
     evaluations.npz                     every evaluation's returns, lengths and successes
@@ -14,7 +14,10 @@ Everything a run writes goes to ``--out``:
 
 Model selection walks the fixed stratified ``val`` suite (biped_slope_env/benchmark/stratified.py):
 the same episodes at every evaluation and for every --seed, replayed by
-``benchmark.suite_env.SuiteEnv``; ``heldout`` is never walked here.
+``benchmark.suite_env.SuiteEnv``; ``--eval-set val --eval-set val_changing`` walks a subset of
+each as one suite (success rate over the union, then return), for runs meant to win on the
+changing courses, whose 7 of val's 43-episode subset cannot tell checkpoints apart (issue 15).
+``heldout`` is never walked here: naming it is an error.
 
 Ctrl-C or SIGTERM saves the model and statistics before exiting; ``--resume`` continues the run
 in ``--out`` from its latest save (model or checkpoint, whichever is further), with the step
@@ -86,17 +89,19 @@ def parse_args(argv=None) -> argparse.Namespace:
     ap.add_argument("--init-from", default=None, metavar="RUN",
                     help="start from this run folder's best model and observation statistics "
                          "(a warm start; the steps count from zero); not with --resume")
-    ap.add_argument("--eval-set", default="val",
-                    help="what model selection walks (default: %(default)s, the fixed "
-                         "stratified val suite: the same episodes at every evaluation, for "
-                         "every seed; the best model is the one with the highest success "
-                         "rate, then return); another named slope set draws fresh episodes "
-                         "from the eval env's generator")
+    ap.add_argument("--eval-set", action="append", default=None, metavar="SET",
+                    help="what model selection walks (default: val, the fixed stratified val "
+                         "suite: the same episodes at every evaluation, for every seed; the "
+                         "best model is the one with the highest success rate, then return); "
+                         "repeat it to walk several fixed suites as one (--eval-set val "
+                         "--eval-set val_changing: --eval-episodes from each); another named "
+                         "slope set draws fresh episodes from the eval env's generator")
     ap.add_argument("--eval-freq", type=int, default=10_000,
                     help="evaluate every this many total env steps (default: %(default)s)")
     ap.add_argument("--eval-episodes", type=int, default=None,
-                    help="episodes per evaluation (default: all of val, or 8 for other sets; "
-                         "fewer on val walks a fixed subset spread over its cells)")
+                    help="episodes per evaluation, from each --eval-set (default: all of a "
+                         "fixed suite, or 8 for other sets; fewer on a fixed suite walks a "
+                         "fixed subset spread over its cells)")
     ap.add_argument("--checkpoint-freq", type=int, default=20_000,
                     help="checkpoint every this many total env steps (default: %(default)s)")
     ap.add_argument("--action-offset", default=None, metavar="CONSTANT_JSON",
@@ -113,6 +118,7 @@ def parse_args(argv=None) -> argparse.Namespace:
         v = getattr(args, name)
         if v is not None and v < 1:
             ap.error(f"--{name.replace('_', '-')} must be a positive integer, got {v}")
+    args.eval_set = args.eval_set or ["val"]
     return args
 
 
@@ -145,11 +151,20 @@ def _prepare(args) -> dict:
         raise ValueError("--init-from starts a new run and --resume continues one: pass one")
     anchor = _anchor(args, cfg, out)
     eval_suite = None
-    if args.eval_set in STRATIFIED:
-        eval_suite = eval_subset(suite(args.eval_set, 1), args.eval_episodes)
+    if "heldout" in args.eval_set:
+        raise ValueError("--eval-set heldout: the held-out suite is never walked in training; "
+                         "select on val or val_changing")
+    if len(set(args.eval_set)) < len(args.eval_set):
+        raise ValueError(f"--eval-set names a suite twice: {', '.join(args.eval_set)}")
+    if all(name in STRATIFIED for name in args.eval_set):
+        eval_suite = [spec for name in args.eval_set
+                      for spec in eval_subset(suite(name, 1), args.eval_episodes)]
         eval_kwargs = {**cfg["env_kwargs"], "course_steps": suite_course_steps(eval_suite)}
+    elif len(args.eval_set) > 1:
+        raise ValueError(f"--eval-set {' --eval-set '.join(args.eval_set)}: only the fixed "
+                         f"suites ({', '.join(STRATIFIED)}) walk together")
     else:
-        eval_kwargs = {**cfg["env_kwargs"], "slope_set": args.eval_set}
+        eval_kwargs = {**cfg["env_kwargs"], "slope_set": args.eval_set[0]}
     for kwargs in (cfg["env_kwargs"], eval_kwargs):  # the env's own checks, with its words
         env = gym.make("BipedSlope-v0", **kwargs)
         n_obs = env.observation_space.shape[0]

@@ -1,6 +1,7 @@
 """The stratified suites (issue 14): their roles, their cells, and what reaches the plant."""
 
 import json
+from collections import Counter
 
 import gymnasium as gym
 import numpy as np
@@ -36,6 +37,18 @@ def test_val_is_the_same_episodes_for_every_training_seed():
     first, second = ([_key(s) for s in run["eval_suite"]] for run in runs)
     assert first == second == [_key(s) for s in stratified_suite("val")]
     assert [_key(s) for s in suite("val", 5, seed=3)] == first  # --episodes/--seed do not apply
+
+
+def test_selection_on_val_and_val_changing_walks_a_spread_subset_of_each():
+    run = train._prepare(train.parse_args(["--eval-set", "val", "--eval-set", "val_changing",
+                                           "--eval-episodes", "43", "--out", "/nonexistent/x"]))
+    walked = [_key(s) for s in run["eval_suite"]]
+    val, changing = stratified_suite("val"), stratified_suite("val_changing")
+    assert run["eval_episodes"] == len(set(walked)) == 86
+    assert walked[:43] == [_key(s) for s in train.eval_subset(val, 43)]  # val's usual subset
+    from_changing = run["eval_suite"][43:]
+    assert {_key(s) for s in from_changing} <= {_key(s) for s in changing}
+    assert sorted(Counter(s.cell for s in from_changing).values()) == [21, 22]  # both cells
 
 
 @pytest.mark.parametrize("role", ["val", "val_changing"])

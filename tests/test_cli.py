@@ -34,6 +34,9 @@ def _tiny_config(path: pathlib.Path) -> pathlib.Path:
 @pytest.mark.parametrize("extra, words", [
     (["--config", "agents/nope.yml"], "no such config file"),
     (["--eval-set", "valx"], "unknown slope set 'valx'"),
+    (["--eval-set", "heldout"], "never walked in training"),
+    (["--eval-set", "val", "--eval-set", "train"], "only the fixed suites"),
+    (["--eval-set", "val", "--eval-set", "val"], "names a suite twice"),
     (["--action-offset", "models/nope.json"], "no such constant-gains file"),
 ])
 def test_train_bad_input_is_one_line_and_leaves_no_folder(tmp_path, capsys, extra, words):
