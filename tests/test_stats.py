@@ -192,3 +192,31 @@ def test_outcome_sensitivity_counts_the_episodes_whose_variants_disagree():
     assert s["a"] == dict(episodes=3, nominal=1, mean=pytest.approx(5 / 3), mixed=1, rough=2,
                           mixed_rough=1)
     assert s["b"]["nominal"] == 1 and s["b"]["mixed"] == 1 and s["b"]["mixed_rough"] == 0
+
+
+def test_merging_two_runs_episodes_pairs_them_as_one_run_would():
+    from biped_slope_env.benchmark.merge import merge_rows
+    from biped_slope_env.benchmark.stats import METRICS
+
+    cells = ["a"] * 6 + ["change"] * 6
+    ok = {"old": [1, 1, 1, 0, 0, 0] + [1, 0, 0, 0, 0, 0],
+          "new": [1, 1, 1, 1, 1, 0] + [1, 1, 1, 0, 0, 0]}
+
+    def run(name):
+        return [dict(policy=name, slope_set="heldout", cell=c, seed=i, success=bool(v),
+                     gains_mean={"k1": 1.0}, **dict.fromkeys(METRICS, float(v)))
+                for i, (c, v) in enumerate(zip(cells, ok[name], strict=True))]
+
+    rows, episodes = merge_rows([run("old"), run("new")], first="new")
+    assert [r["policy"] for r in rows] == ["new", "old"] and len(episodes) == 24
+    new = rows[0]
+    assert new["success_rate"] == 8 / 12 and new["cells"] == {"a": [5, 6], "change": [3, 6]}
+    vs_old = new["paired"]["old"]
+    assert (vs_old["wins"], vs_old["losses"]) == (4, 0) and vs_old["diff"] == pytest.approx(4 / 12)
+    with pytest.raises(ValueError, match="in two of the files"):
+        merge_rows([run("old"), run("old")])
+    with pytest.raises(ValueError, match="not among the files' policies"):
+        merge_rows([run("old")], first="nope")
+    shifted = [dict(e, seed=e["seed"] + 100) for e in run("new")]
+    with pytest.raises(ValueError, match="same episodes"):
+        merge_rows([run("old"), shifted])

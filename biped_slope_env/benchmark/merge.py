@@ -1,0 +1,89 @@
+"""The results tables again, from stored episodes: several ``evaluate.py`` runs as one.
+
+    python -m biped_slope_env.benchmark.merge results/heldout_change/episodes.json \\
+        results/heldout_contenders/episodes.json --first ppo:s2/best_model \\
+        --out results/heldout_shipped
+
+Why: a suite is walked once per policy, often in separate runs (the contenders once, each new
+learned policy later), yet the tables a reader wants compare them all on the same episodes. Each
+row is rebuilt from its episodes (``stats.aggregate``), paired as ``evaluate.py`` pairs them
+(``report.add_paired``: against ``--first``, within cells), and written by
+``report.write_results``: ``results.md`` holds the paired table and the per-family and per-cell
+tables. Nothing is walked again.
+
+A policy in two files, an unknown ``--first``, or policies of one set on different episodes
+(``paired_success`` checks the seeds) is a one-line error with exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import sys
+
+from .report import add_paired, write_results
+from .stats import aggregate
+
+__all__ = ["merge_rows"]
+
+
+def merge_rows(files: list[list[dict]], first: str | None = None) -> tuple[list[dict], list[dict]]:
+    """(rows, episodes) of several ``episodes.json`` contents: one row per (policy, set),
+    ``first``'s rows first, paired with each other on each set."""
+    episodes, owner = [], {}
+    for i, records in enumerate(files):
+        for name in dict.fromkeys(e["policy"] for e in records):
+            if owner.setdefault(name, i) != i:
+                raise ValueError(f"policy {name!r} is in two of the files: rename one run's "
+                                 "policy, or give it once")
+        episodes += records
+    names = list(dict.fromkeys(e["policy"] for e in episodes))
+    if first is not None:
+        if first not in names:
+            raise ValueError(f"--first {first!r} is not among the files' policies: "
+                             f"{', '.join(names)}")
+        names.remove(first)
+        names.insert(0, first)
+    rows = []
+    for name in names:
+        for set_name in dict.fromkeys(e["slope_set"] for e in episodes if e["policy"] == name):
+            recs = [e for e in episodes if e["policy"] == name and e["slope_set"] == set_name]
+            rows.append(aggregate(name, set_name, recs) | {"records": recs})
+    add_paired(rows)
+    return rows, episodes
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("episodes", nargs="+", help="episodes.json files written by evaluate.py")
+    ap.add_argument("--first", default=None, metavar="POLICY",
+                    help="the policy every other is paired against (default: the first file's "
+                         "first)")
+    ap.add_argument("--out", required=True, help="folder for results.md and the others")
+    args = ap.parse_args(argv)
+    try:
+        files = [json.loads(pathlib.Path(f).read_text()) for f in args.episodes]
+        rows, episodes = merge_rows(files, args.first)
+    except FileNotFoundError as e:
+        print(f"error: no such episodes file: {e.filename}", file=sys.stderr)
+        return 2
+    except KeyError as e:
+        print(f"error: an episode record has no {e}: not an evaluate.py episodes.json",
+              file=sys.stderr)
+        return 2
+    except ValueError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    argv_used = ["python -m biped_slope_env.benchmark.merge",
+                 *(sys.argv[1:] if argv is None else argv)]
+    for path in write_results(out, rows, episodes, argv_used, None):
+        print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
