@@ -170,6 +170,9 @@ def parse_args(argv=None):
     ap.add_argument("--eval-freq", type=int, default=None, help="train.py's --eval-freq")
     ap.add_argument("--eval-episodes", type=int, default=None,
                     help="train.py's --eval-episodes")
+    ap.add_argument("--eval-set", action="append", default=[], metavar="SET",
+                    help="train.py's --eval-set (repeatable: --eval-set val --eval-set "
+                         "val_changing selects on both)")
     ap.add_argument("--checkpoint-freq", type=int, default=None,
                     help="train.py's --checkpoint-freq (what an interrupted trial resumes from)")
     ap.add_argument("--n-envs", type=int, default=1, help="envs per trial (default: 1)")
@@ -181,6 +184,20 @@ def parse_args(argv=None):
     ap.add_argument("--resume", action="store_true", help="continue the sweep in --out")
     args = ap.parse_args(argv)
     return args
+
+
+def trial_train_args(args) -> list[str]:
+    """The train.py flags every trial shares, from the sweep's own (paths made absolute)."""
+    out = []
+    offset = str(pathlib.Path(args.action_offset).resolve()) if args.action_offset else None
+    for flag, v in (("--timesteps", args.timesteps), ("--eval-freq", args.eval_freq),
+                    ("--eval-episodes", args.eval_episodes), ("--action-offset", offset),
+                    ("--checkpoint-freq", args.checkpoint_freq)):
+        if v is not None:
+            out += [flag, str(v)]
+    for name in args.eval_set:
+        out += ["--eval-set", name]
+    return out
 
 
 def main(argv=None) -> int:
@@ -203,13 +220,7 @@ def main(argv=None) -> int:
     import ray
     from ray import tune
 
-    train_args = []
-    offset = str(pathlib.Path(args.action_offset).resolve()) if args.action_offset else None
-    for flag, v in (("--timesteps", args.timesteps), ("--eval-freq", args.eval_freq),
-                    ("--eval-episodes", args.eval_episodes), ("--action-offset", offset),
-                    ("--checkpoint-freq", args.checkpoint_freq)):
-        if v is not None:
-            train_args += [flag, str(v)]
+    train_args = trial_train_args(args)
     common = {"root": str(ROOT), "out": str(out), "base_config": str(base),
               "n_envs": args.n_envs, "train_args": train_args}
     space = {"trial_spec": tune.grid_search([{**common, **t} for t in planned])}

@@ -22,6 +22,16 @@ def test_seeds_and_grid_make_one_trial_each():
         sweep.parse_seeds("zero")
 
 
+def test_every_trial_selects_on_the_sweeps_eval_sets():
+    args = sweep.parse_args(["--out", "x", "--eval-set", "val", "--eval-set", "val_changing",
+                             "--eval-episodes", "43"])
+    flags = sweep.trial_train_args(args)
+    assert flags == ["--eval-episodes", "43", "--eval-set", "val", "--eval-set", "val_changing"]
+    import train
+
+    assert train.parse_args(["--out", "y", *flags]).eval_set == ["val", "val_changing"]
+
+
 def test_a_stopped_trial_reports_the_steps_of_its_latest_checkpoint(tmp_path):
     """An interrupted trial has no summary.json yet: its row says what its checkpoints hold
     (what ``--resume`` continues from), not 0."""
