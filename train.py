@@ -16,8 +16,10 @@ Model selection walks the fixed stratified ``val`` suite (biped_slope_env/benchm
 the same episodes at every evaluation and for every --seed, replayed by
 ``benchmark.suite_env.SuiteEnv``; ``--eval-set val --eval-set val_changing`` walks a subset of
 each as one suite (success rate over the union, then return), for runs meant to win on the
-changing courses, whose 7 of val's 43-episode subset cannot tell checkpoints apart (issue 15).
-``heldout`` is never walked here: naming it is an error.
+changing courses, of which val's 43-episode subset holds only 7. (Issue 15 tried it on five
+fine-tunes: the checkpoints it chose walked no more of the changing courses outside the subset
+than val's choices did, 40.2 against 41.4 of 53; the README's "Toward goal 4".) ``heldout`` is
+never walked here: naming it is an error.
 
 Ctrl-C or SIGTERM saves the model and statistics before exiting; ``--resume`` continues the run
 in ``--out`` from its latest save (model or checkpoint, whichever is further), with the step
@@ -162,7 +164,7 @@ def _prepare(args) -> dict:
         eval_kwargs = {**cfg["env_kwargs"], "course_steps": suite_course_steps(eval_suite)}
     elif len(args.eval_set) > 1:
         raise ValueError(f"--eval-set {' --eval-set '.join(args.eval_set)}: only the fixed "
-                         f"suites ({', '.join(STRATIFIED)}) walk together")
+                         "selection suites (val, val_changing) walk together")
     else:
         eval_kwargs = {**cfg["env_kwargs"], "slope_set": args.eval_set[0]}
     for kwargs in (cfg["env_kwargs"], eval_kwargs):  # the env's own checks, with its words

@@ -35,7 +35,7 @@ def _tiny_config(path: pathlib.Path) -> pathlib.Path:
     (["--config", "agents/nope.yml"], "no such config file"),
     (["--eval-set", "valx"], "unknown slope set 'valx'"),
     (["--eval-set", "heldout"], "never walked in training"),
-    (["--eval-set", "val", "--eval-set", "train"], "only the fixed suites"),
+    (["--eval-set", "val", "--eval-set", "train"], "only the fixed selection suites"),
     (["--eval-set", "val", "--eval-set", "val"], "names a suite twice"),
     (["--action-offset", "models/nope.json"], "no such constant-gains file"),
 ])
