@@ -134,10 +134,13 @@ def main(argv=None) -> int:
                     help="names containing this are other learned runs, not contenders")
     ap.add_argument("--out", default=None, help="Markdown to write (and .json beside it)")
     args = ap.parse_args(argv)
-    episodes = []
-    for f in args.episodes:  # the heldout episodes only (a file may hold val's too)
-        episodes += [e for e in json.loads(pathlib.Path(f).read_text())
-                     if e.get("slope_set") == "heldout"]
+    from biped_slope_env.benchmark.merge import read_episodes
+
+    try:
+        episodes = read_episodes(args.episodes)
+    except ValueError as e:
+        raise SystemExit(f"error: {e}") from None
+    episodes = [e for e in episodes if e.get("slope_set") == "heldout"]  # a file may hold val's
     names = {e["policy"] for e in episodes}
     if args.policy not in names:
         raise SystemExit(f"error: no policy {args.policy!r}; there are: {', '.join(sorted(names))}")

@@ -88,13 +88,12 @@ def main(argv=None) -> int:
     ap.add_argument("--suite", default=None, help="only this set's episodes (default: all)")
     ap.add_argument("--out", default=None, help="Markdown (and .json beside it) to write")
     args = ap.parse_args(argv)
-    episodes, owner = [], {}
-    for f in args.episodes:
-        eps = json.loads(pathlib.Path(f).read_text())
-        for name in {e["policy"] for e in eps}:
-            if owner.setdefault(name, f) != f:
-                raise SystemExit(f"error: policy {name!r} is in both {owner[name]} and {f}")
-        episodes += eps
+    from biped_slope_env.benchmark.merge import read_episodes
+
+    try:
+        episodes = read_episodes(args.episodes)
+    except ValueError as e:
+        raise SystemExit(f"error: {e}") from None
     scores, _ = score_matrices(episodes, args.suite)
     summary = summarise(scores, args.learned, ignore=tuple(args.ignore))
     text = markdown(summary)

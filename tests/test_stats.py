@@ -1,5 +1,6 @@
 """The benchmark's statistics on cases whose answers are known."""
 
+import json
 import math
 
 import numpy as np
@@ -194,7 +195,7 @@ def test_outcome_sensitivity_counts_the_episodes_whose_variants_disagree():
     assert s["b"]["nominal"] == 1 and s["b"]["mixed"] == 1 and s["b"]["mixed_rough"] == 0
 
 
-def test_merging_two_runs_episodes_pairs_them_as_one_run_would():
+def test_merging_two_runs_episodes_pairs_them_as_one_run_would(tmp_path):
     from biped_slope_env.benchmark.merge import merge_rows
     from biped_slope_env.benchmark.stats import METRICS
 
@@ -215,6 +216,12 @@ def test_merging_two_runs_episodes_pairs_them_as_one_run_would():
     assert (vs_old["wins"], vs_old["losses"]) == (4, 0) and vs_old["diff"] == pytest.approx(4 / 12)
     with pytest.raises(ValueError, match="in two of the files"):
         merge_rows([run("old"), run("old")])
+    from biped_slope_env.benchmark.merge import read_episodes
+
+    path = tmp_path / "episodes.json"
+    path.write_text(json.dumps(run("old")))
+    with pytest.raises(ValueError, match="in two of the files"):  # one file given twice
+        read_episodes([path, path])
     with pytest.raises(ValueError, match="not among the files' policies"):
         merge_rows([run("old")], first="nope")
     shifted = [dict(e, seed=e["seed"] + 100) for e in run("new")]

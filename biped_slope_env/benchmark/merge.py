@@ -25,19 +25,33 @@ import sys
 from .report import add_paired, write_results
 from .stats import aggregate
 
-__all__ = ["merge_rows"]
+__all__ = ["join_episodes", "read_episodes", "merge_rows"]
+
+
+def join_episodes(files: list[list[dict]], labels: list[str] | None = None) -> list[dict]:
+    """Several ``episodes.json`` contents as one list (``ValueError`` if a policy is in two:
+    its rows would mix two runs). ``labels`` name the files in the message."""
+    labels = labels or [f"file {i + 1}" for i in range(len(files))]
+    episodes, owner = [], {}
+    for i, records in enumerate(files):  # by position: the same file given twice is two
+        for name in dict.fromkeys(e["policy"] for e in records):
+            if owner.setdefault(name, i) != i:
+                raise ValueError(f"policy {name!r} is in two of the files ({labels[owner[name]]} "
+                                 f"and {labels[i]}): rename one run's policy, or give it once")
+        episodes += records
+    return episodes
+
+
+def read_episodes(paths: list[str]) -> list[dict]:
+    """``join_episodes`` of ``episodes.json`` files on disk."""
+    return join_episodes([json.loads(pathlib.Path(f).read_text()) for f in paths],
+                         [str(f) for f in paths])
 
 
 def merge_rows(files: list[list[dict]], first: str | None = None) -> tuple[list[dict], list[dict]]:
     """(rows, episodes) of several ``episodes.json`` contents: one row per (policy, set),
     ``first``'s rows first, paired with each other on each set."""
-    episodes, owner = [], {}
-    for i, records in enumerate(files):
-        for name in dict.fromkeys(e["policy"] for e in records):
-            if owner.setdefault(name, i) != i:
-                raise ValueError(f"policy {name!r} is in two of the files: rename one run's "
-                                 "policy, or give it once")
-        episodes += records
+    episodes = join_episodes(files)
     names = list(dict.fromkeys(e["policy"] for e in episodes))
     if first is not None:
         if first not in names:
@@ -64,8 +78,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", required=True, help="folder for results.md and the others")
     args = ap.parse_args(argv)
     try:
-        files = [json.loads(pathlib.Path(f).read_text()) for f in args.episodes]
-        rows, episodes = merge_rows(files, args.first)
+        rows, episodes = merge_rows([read_episodes(args.episodes)], args.first)
     except FileNotFoundError as e:
         print(f"error: no such episodes file: {e.filename}", file=sys.stderr)
         return 2
