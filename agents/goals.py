@@ -13,7 +13,9 @@ The policy under test (its name in the episodes files) against every other polic
 3. **recovers at least half the headroom** between the single constant and the oracle:
    (policy - single) / (oracle - single);
 4. **beats the oracle on the change courses** (cells ``change`` and ``patch``): the paired
-   difference within those cells, with its interval.
+   difference within those cells, with its interval, and beside it the smallest difference an
+   interval could show there at the pair's own discordance (``stats.detectable_difference``):
+   on ``heldout``'s 60 such courses about 6 courses (session 33).
 
 With ``--no-oracle`` (its ``oracle.json`` is not at hand; it takes hours to search again),
 goals 1 and 2 are checked on the policy's own heldout episodes, goals 3 and 4 are reported as
@@ -44,7 +46,13 @@ def check(episodes: list[dict], policy: str, oracle: dict | None,
     ``changing_vs_oracle`` are then None). Policies whose names contain ``learned`` (other
     training seeds) are not contenders."""
     from agents.oracle import aligned, recovered
-    from biped_slope_env.benchmark.stats import paired_bootstrap_ci
+    from biped_slope_env.benchmark.stats import detectable_difference, paired_bootstrap_ci
+
+    def changing_pair(a, b) -> dict:  # on the change and patch courses
+        a, b = a[changing], b[changing]
+        n = int(changing.sum())
+        return dict(policy=int(a.sum()), n=n, diff=paired_bootstrap_ci(a, b, cells[changing]),
+                    detectable=detectable_difference(float(np.mean(a != b)), n))
 
     if oracle is None:
         keys = [(e["cell"], e["seed"]) for e in episodes if e["policy"] == policy]
@@ -71,10 +79,8 @@ def check(episodes: list[dict], policy: str, oracle: dict | None,
                                    contender=int(b[m].sum()), n=int(m.sum())))
         out["cell_losses"][name] = losses
         if changing.any():
-            out["changing_vs_contenders"][name] = dict(
-                policy=int(a[changing].sum()), contender=int(b[changing].sum()),
-                n=int(changing.sum()),
-                diff=paired_bootstrap_ci(a[changing], b[changing], cells[changing]))
+            out["changing_vs_contenders"][name] = dict(changing_pair(a, b),
+                                                       contender=int(b[changing].sum()))
     if oracle is None:
         out["headroom"] = out["changing_vs_oracle"] = None
         return out
@@ -82,9 +88,7 @@ def check(episodes: list[dict], policy: str, oracle: dict | None,
     single = np.array([r["single"] for r in recs], dtype=float)
     out["headroom"] = dict(oracle=float(orc.mean()), single=float(single.mean()),
                            recovered=recovered(a, single, orc))
-    out["changing_vs_oracle"] = dict(
-        policy=int(a[changing].sum()), oracle=int(orc[changing].sum()), n=int(changing.sum()),
-        diff=paired_bootstrap_ci(a[changing], orc[changing], cells[changing]))
+    out["changing_vs_oracle"] = dict(changing_pair(a, orc), oracle=int(orc[changing].sum()))
     return out
 
 
@@ -111,13 +115,15 @@ def markdown(r: dict) -> str:
                   f"{h['oracle']:.3f}, single constant {h['single']:.3f}; the goal is 50%)", ""]
         lines.append(f"4. On the change and patch courses: {c['policy']}/{c['n']} against the "
                      f"oracle's {c['oracle']}/{c['n']}, difference {ci(c['diff'])}: "
-                     f"{'met' if c['diff'][1] > 0 else 'not met'}")
+                     f"{'met' if c['diff'][1] > 0 else 'not met'} (at this discordance an "
+                     f"interval excludes zero from {c['detectable']:+.3f}, "
+                     f"{c['detectable'] * c['n']:.1f} courses)")
     if r["changing_vs_contenders"]:
         lines += ["", "On the change and patch courses against each contender (paired, within "
                   "the two cells):", ""]
         for name, x in r["changing_vs_contenders"].items():
             lines.append(f"   - {name}: {x['policy']}/{x['n']} vs {x['contender']}/{x['n']}, "
-                         f"{ci(x['diff'])}")
+                         f"{ci(x['diff'])} (detectable from {x['detectable']:+.3f})")
     return "\n".join(lines) + "\n"
 
 

@@ -168,10 +168,31 @@ def test_goal_check_on_a_known_case():
     assert r["changing_vs_oracle"]["policy"] == 4 and r["changing_vs_oracle"]["diff"][1] > 0
     x = r["changing_vs_contenders"]["C"]
     assert (x["policy"], x["contender"], x["n"]) == (4, 0, 5) and x["diff"][1] > 0
+    # 4 of the 5 change courses are discordant
+    assert x["detectable"] == pytest.approx(1.96 * (0.8 / (5 + 1.96 ** 2)) ** 0.5)
     # without the oracle: goals 1-2 on the policy's own episodes, the same numbers
     bare = check(eps, "P", None)
     assert bare["contenders"] == r["contenders"] and bare["cell_losses"] == r["cell_losses"]
     assert bare["headroom"] is None and bare["changing_vs_oracle"] is None
+
+
+def test_the_detectable_difference_is_where_the_paired_interval_reaches_zero():
+    """At d = detectable_difference(p, n) the normal interval of a paired difference with
+    discordance p on n episodes has its lower end at zero; the bootstrap's agrees on a known
+    case: 60 episodes, 8 won and 2 lost (d = 0.1, discordance 1/6)."""
+    from biped_slope_env.benchmark.stats import detectable_difference, paired_bootstrap_ci
+
+    p, n = 0.17, 60
+    d = detectable_difference(p, n)
+    assert d - 1.96 * ((p - d * d) / n) ** 0.5 == pytest.approx(0.0, abs=1e-12)
+    assert d == pytest.approx(0.101, abs=5e-4)  # heldout's 60 changing courses: 6 courses
+    assert detectable_difference(p, 4 * n) < d / 1.9  # four times the courses, about half
+    a = np.array([1] * 8 + [0] * 2 + [1] * 40 + [0] * 10)
+    b = np.array([0] * 8 + [1] * 2 + [1] * 40 + [0] * 10)
+    assert detectable_difference(10 / 60, 60) == pytest.approx(0.1, abs=0.002)
+    assert abs(paired_bootstrap_ci(a, b)[1]) < 0.02  # the bootstrap's lower end is near zero
+    with pytest.raises(ValueError, match="discordance"):
+        detectable_difference(1.5, 60)
 
 
 def test_outcome_sensitivity_counts_the_episodes_whose_variants_disagree():

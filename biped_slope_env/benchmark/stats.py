@@ -8,7 +8,7 @@ import numpy as np
 from scipy import stats
 
 __all__ = ["METRICS", "wilson_interval", "paired_success", "mean_ci", "aggregate",
-           "stratified_bootstrap_ci", "paired_bootstrap_ci", "holm"]
+           "stratified_bootstrap_ci", "paired_bootstrap_ci", "detectable_difference", "holm"]
 
 # per-episode measurements averaged per results row, each with its 95% half-width "<key>_ci95"
 METRICS = ("distance_m", "slope_error_deg", "cog_rms_m", "torso_rms_deg", "energy_j", "return")
@@ -99,6 +99,19 @@ def paired_bootstrap_ci(a, b, strata=None, n_boot: int = 10_000, level: float = 
     (within strata), so that both policies are always compared on the same draws."""
     d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
     return stratified_bootstrap_ci(d, strata, n_boot, level, seed)
+
+
+def detectable_difference(discordance: float, n: int, z: float = 1.96) -> float:
+    """The smallest paired success difference d whose normal interval excludes zero on ``n``
+    episodes when a fraction ``discordance`` of them are discordant (one policy walks, the
+    other does not): the per-episode difference has variance ``discordance - d**2``, so
+    ``d = z sqrt((discordance - d**2) / n)``, that is ``d = z sqrt(discordance / (n + z**2))``.
+    A power check for a comparison the suite's size may not be able to make (issue 15's
+    goal 4 on 60 courses)."""
+    if not (0.0 <= discordance <= 1.0) or n < 1:
+        raise ValueError(f"discordance = {discordance}, n = {n}: need 0 <= discordance <= 1, "
+                         "n >= 1")
+    return float(z * math.sqrt(discordance / (n + z * z)))
 
 
 def holm(p_values) -> list[float]:
