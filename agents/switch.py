@@ -9,7 +9,8 @@ constant after the pickup is worth anything when the pickup is known exactly:
 - ``LoadSwitchPolicy`` holds one residual action until the episode's true pickup step
   (``payload_add_step``, read from the episode's spec: ground truth, so this is a diagnostic,
   never a contender, and ``evaluate.py`` cannot load it), then another. With the same action
-  on both sides it is the constant, bit for bit (tested).
+  on both sides it is the constant, bit for bit (tested). ``--cell patch`` asks the same of
+  the friction-patch courses: the second action while on the patch (``switch_window``).
 - ``python -m agents.switch`` searches the action after the pickup with CMA-ES (pycma, as
   ``agents/search.py`` does: common random numbers on a train-role draw, fitness success then
   return), the action before it fixed, and then walks the finalists and the constant on a
@@ -24,7 +25,9 @@ draws are walked: nothing here touches ``val``, ``val_changing`` or ``heldout``.
 Measured (session 33, 39 min on 2 workers; ``docs/data/switch_load.json``): the search took
 the after-pickup constant from 31 to 37 of its 48 courses, and on the 96 fresh ones it walked
 56 against the single constant's 63 (−0.073 [−0.167, +0.021]). Knowing the pickup exactly
-bought nothing a search on 48 courses could find; its +6 of 48 was selection.
+bought nothing a search on 48 courses could find; its +6 of 48 was selection. On the patch
+(``--cell patch``, 38 min, ``docs/data/switch_patch.json``): 35 to 41 of 48 where it searched,
+76 against 80 of 96 fresh (−0.042 [−0.104, +0.010]).
 """
 
 from __future__ import annotations
@@ -41,21 +44,26 @@ import numpy as np
 from biped_slope_env.fileio import atomic_path, atomic_write_text
 from biped_slope_env.workers import process_pool
 
-__all__ = ["LoadSwitchPolicy", "main"]
+__all__ = ["LoadSwitchPolicy", "switch_window", "main"]
+
+STEP_ADVANCE_M = 0.1  # the hip's advance per step, D/2 (params.Gait.D_m = 0.2 m)
 
 
 class LoadSwitchPolicy:
-    """``before`` until ``switch_step`` steps have landed, ``after`` from then on (privileged:
-    ``switch_step`` is the episode's true pickup step; 0 never switches)."""
+    """``after`` while ``start_step <= steps landed < end_step``, ``before`` otherwise
+    (privileged: the window comes from the episode's spec, ``switch_window``; ``start_step``
+    0 never switches)."""
 
     env_kwargs = {"controller_obs": True, "step_obs": True}
 
-    def __init__(self, before, after, switch_step: int, course_steps: int) -> None:
+    def __init__(self, before, after, start_step: int, course_steps: int,
+                 end_step: int | None = None) -> None:
         self.before = np.clip(np.asarray(before, np.float32), -1.0, 1.0)
         self.after = np.clip(np.asarray(after, np.float32), -1.0, 1.0)
         if self.before.shape != (6,) or self.after.shape != (6,):
             raise ValueError("before and after must be 6 residual actions each")
-        self.switch_step = int(switch_step)
+        self.start_step = int(start_step)
+        self.end_step = course_steps + 1 if end_step is None else int(end_step)
         self.course_steps = int(course_steps)
         self.name = "load_switch"
 
@@ -64,17 +72,32 @@ class LoadSwitchPolicy:
 
         landed = round(float(observation_field(np.asarray(observation),
                                                 "course_progress")[0]) * self.course_steps)
-        switched = 1 <= self.switch_step <= landed
+        switched = 1 <= self.start_step <= landed < self.end_step
         return (self.after if switched else self.before).copy(), state
+
+
+def switch_window(spec) -> tuple[int, int | None]:
+    """(first, last + 1) landing count of the second constant for one episode (ground truth).
+    A change course: from the pickup on. A friction-patch course: the steps on the patch,
+    approximately, the hip advancing ``STEP_ADVANCE_M`` per landing: landings n with
+    ``n * STEP_ADVANCE_M`` in [patch start - one step, patch end]. The feet run ahead of that
+    by up to 0.2 m late in a course (four train-role patch courses traced), so the window
+    starts at the first step on the patch and ends up to two steps after the last."""
+    c = spec.conditions
+    if c.get("patch_friction", 0.0) > 0:
+        a = STEP_ADVANCE_M
+        start = int(np.ceil((c["patch_start_m"] - a) / a))
+        end = int(np.floor((c["patch_start_m"] + c["patch_length_m"]) / a)) + 1
+        return max(start, 1), end
+    return int(round(c.get("payload_add_step", 0))), None
 
 
 def _episode(args) -> tuple[bool, float]:
     from biped_slope_env.benchmark import run_policy_episode
 
     before, after, spec = args
-    c = spec.conditions
-    policy = LoadSwitchPolicy(before, after, int(round(c.get("payload_add_step", 0))),
-                              int(c["course_steps"]))
+    start, end = switch_window(spec)
+    policy = LoadSwitchPolicy(before, after, start, int(spec.conditions["course_steps"]), end)
     r = run_policy_episode(policy, spec, env_kwargs=policy.env_kwargs)
     return bool(r["success"]), float(r["return"])
 
@@ -91,11 +114,14 @@ def main(argv=None) -> int:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--before", required=True, help="constant-gains JSON held until the pickup")
     ap.add_argument("--out", required=True, help="the JSON file to write")
+    ap.add_argument("--cell", choices=("change", "patch"), default="change",
+                    help="change: switch at the load pickup; patch: while on the slippery "
+                         "patch (default: %(default)s)")
     ap.add_argument("--generation", type=int, default=910, help="train-role draw searched on")
-    ap.add_argument("--change", type=int, default=48, help="change courses searched on")
+    ap.add_argument("--change", type=int, default=48, help="courses of --cell searched on")
     ap.add_argument("--judge-generation", type=int, default=911,
                     help="fresh train-role draw the finalists are judged on")
-    ap.add_argument("--judge-change", type=int, default=96)
+    ap.add_argument("--judge-change", type=int, default=96, help="courses judged on")
     ap.add_argument("--generations", type=int, default=5)
     ap.add_argument("--popsize", type=int, default=8)
     ap.add_argument("--sigma", type=float, default=0.3, help="initial step (action units)")
@@ -119,9 +145,12 @@ def main(argv=None) -> int:
     out = pathlib.Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     state_path = out.with_suffix(".cma.pkl")
-    search_set = stratified_suite("train", 0, args.change, generation=args.generation, patch=0)
-    judge_set = stratified_suite("train", 0, args.judge_change,
-                                 generation=args.judge_generation, patch=0)
+    def draw(n, generation):
+        change, patch = (n, 0) if args.cell == "change" else (0, n)
+        return stratified_suite("train", 0, change, generation=generation, patch=patch)
+
+    search_set = draw(args.change, args.generation)
+    judge_set = draw(args.judge_change, args.judge_generation)
     if args.resume and state_path.exists():
         with open(state_path, "rb") as f:
             es, history = pickle.load(f)
@@ -154,7 +183,8 @@ def main(argv=None) -> int:
         judged = walk(pool, before, [before, finalists[pick]], judge_set)
     mean, low, high = paired_bootstrap_ci(judged[1, :, 0], judged[0, :, 0])
     diff = dict(mean=mean, low=low, high=high)
-    result = dict(before=before.tolist(), after=np.clip(finalists[pick], -1, 1).tolist(),
+    result = dict(cell=args.cell, before=before.tolist(),
+                  after=np.clip(finalists[pick], -1, 1).tolist(),
                   search=dict(generation=args.generation, episodes=len(search_set),
                               finalists_success=fs[:, 0].tolist(), picked=pick,
                               history=history),
@@ -168,7 +198,7 @@ def main(argv=None) -> int:
                   wall_s=time.time() - t0,
                   command=" ".join(["python -m agents.switch", *sys.argv[1:]]))
     atomic_write_text(out, json.dumps(result, indent=2) + "\n")
-    print(f"wrote {out}: on {len(judge_set)} fresh change courses the switch walked "
+    print(f"wrote {out}: on {len(judge_set)} fresh {args.cell} courses the switch walked "
           f"{result['judge']['switch_walked']}, the constant {result['judge']['constant_walked']}"
           f" ({diff['mean']:+.3f} [{diff['low']:+.3f}, {diff['high']:+.3f}])")
     return 0

@@ -8,7 +8,7 @@ import numpy as np
 
 import biped_slope_env  # noqa: F401
 from agents.constant import ConstantPolicy
-from agents.switch import LoadSwitchPolicy
+from agents.switch import LoadSwitchPolicy, switch_window
 from biped_slope_env.benchmark import run_policy_episode
 from biped_slope_env.benchmark.stratified import stratified_suite
 
@@ -48,3 +48,12 @@ def test_it_switches_at_the_decision_where_the_plant_has_the_load():
             break
     assert seen == {False, True}  # both sides were walked
     env.close()
+
+
+def test_the_window_is_the_pickup_on_and_the_steps_on_the_patch():
+    spec = _short_change_course()
+    assert switch_window(spec) == (2, None)
+    patch = stratified_suite("train", 0, 0, generation=912, patch=1)[0]
+    cond = {**patch.conditions, "patch_start_m": 0.41, "patch_length_m": 0.35}
+    # landings 4..7 put the hip at 0.4-0.7 m: from a step before the patch to its end
+    assert switch_window(replace(patch, conditions=cond)) == (4, 8)
