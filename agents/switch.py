@@ -1,4 +1,5 @@
-"""The headroom of knowing when the load arrives: a privileged two-constant diagnostic.
+"""The headroom of knowing when the load arrives or the ground turns slippery: a privileged
+two-constant diagnostic.
 
 Goal 4 of issue 15 asks a learned policy to beat the per-condition oracle constant on the
 change courses (``benchmark/stratified.py``: a load of 2.5-5 kg picked up at a random step
@@ -6,7 +7,7 @@ while the ground goes up, flat, down and over a ridge). The oracle's pick there 
 ``models/constant_strat.json``. Before asking PPO for it, this measures whether a *second*
 constant after the pickup is worth anything when the pickup is known exactly:
 
-- ``LoadSwitchPolicy`` holds one residual action until the episode's true pickup step
+- ``EventSwitchPolicy`` holds one residual action until the episode's true pickup step
   (``payload_add_step``, read from the episode's spec: ground truth, so this is a diagnostic,
   never a contender, and ``evaluate.py`` cannot load it), then another. With the same action
   on both sides it is the constant, bit for bit (tested). ``--cell patch`` asks the same of
@@ -42,14 +43,15 @@ import time
 import numpy as np
 
 from biped_slope_env.fileio import atomic_path, atomic_write_text
+from biped_slope_env.params import DEFAULT_PARAMS
 from biped_slope_env.workers import process_pool
 
-__all__ = ["LoadSwitchPolicy", "switch_window", "main"]
+__all__ = ["EventSwitchPolicy", "switch_window", "main"]
 
-STEP_ADVANCE_M = 0.1  # the hip's advance per step, D/2 (params.Gait.D_m = 0.2 m)
+STEP_ADVANCE_M = DEFAULT_PARAMS.gait.D_m / 2  # the hip's advance per step (Eq. 2: D/2, 0.1 m)
 
 
-class LoadSwitchPolicy:
+class EventSwitchPolicy:
     """``after`` while ``start_step <= steps landed < end_step``, ``before`` otherwise
     (privileged: the window comes from the episode's spec, ``switch_window``; ``start_step``
     0 never switches)."""
@@ -65,7 +67,7 @@ class LoadSwitchPolicy:
         self.start_step = int(start_step)
         self.end_step = course_steps + 1 if end_step is None else int(end_step)
         self.course_steps = int(course_steps)
-        self.name = "load_switch"
+        self.name = "event_switch"
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         from biped_slope_env.env import observation_field
@@ -97,7 +99,7 @@ def _episode(args) -> tuple[bool, float]:
 
     before, after, spec = args
     start, end = switch_window(spec)
-    policy = LoadSwitchPolicy(before, after, start, int(spec.conditions["course_steps"]), end)
+    policy = EventSwitchPolicy(before, after, start, int(spec.conditions["course_steps"]), end)
     r = run_policy_episode(policy, spec, env_kwargs=policy.env_kwargs)
     return bool(r["success"]), float(r["return"])
 
@@ -151,9 +153,13 @@ def main(argv=None) -> int:
 
     search_set = draw(args.change, args.generation)
     judge_set = draw(args.judge_change, args.judge_generation)
+    config = dict(cell=args.cell, before=before.tolist(), generation=args.generation,
+                  courses=args.change, popsize=args.popsize, sigma=args.sigma, seed=args.seed)
     if args.resume and state_path.exists():
         with open(state_path, "rb") as f:
-            es, history = pickle.load(f)
+            es, history, saved = pickle.load(f)
+        if saved != config:
+            ap.error(f"--resume: {state_path} is a search of {saved}, not of {config}")
     else:
         es = cma.CMAEvolutionStrategy(before, args.sigma,
                                       {"bounds": [-1, 1], "popsize": args.popsize,
@@ -176,7 +182,7 @@ def main(argv=None) -> int:
                        f"mean {sr[:, 0].mean():.3f}"
                        + (f" (no switch {sr[0, 0]:.3f})" if gen == 0 else ""))
             with atomic_path(state_path, suffix=".pkl") as tmp, open(tmp, "wb") as f:
-                pickle.dump((es, history), f)
+                pickle.dump((es, history, config), f)
         finalists = [h["best_x"] for h in history[-2:]] + [es.result.xfavorite.tolist()]
         fs = walk(pool, before, finalists, search_set).mean(axis=1)  # chosen here, not below
         pick = int(np.argmax([_key(r) for r in fs]))
