@@ -153,9 +153,10 @@ def _prepare(args) -> dict:
         raise ValueError("--init-from starts a new run and --resume continues one: pass one")
     anchor = _anchor(args, cfg, out)
     eval_suite = None
+    selection = [name for name in STRATIFIED if name != "heldout"]  # val, val_changing
     if "heldout" in args.eval_set:
         raise ValueError("--eval-set heldout: the held-out suite is never walked in training; "
-                         "select on val or val_changing")
+                         f"select on {' or '.join(selection)}")
     if len(set(args.eval_set)) < len(args.eval_set):
         raise ValueError(f"--eval-set names a suite twice: {', '.join(args.eval_set)}")
     if all(name in STRATIFIED for name in args.eval_set):
@@ -164,7 +165,7 @@ def _prepare(args) -> dict:
         eval_kwargs = {**cfg["env_kwargs"], "course_steps": suite_course_steps(eval_suite)}
     elif len(args.eval_set) > 1:
         raise ValueError(f"--eval-set {' --eval-set '.join(args.eval_set)}: only the fixed "
-                         "selection suites (val, val_changing) walk together")
+                         f"selection suites ({', '.join(selection)}) walk together")
     else:
         eval_kwargs = {**cfg["env_kwargs"], "slope_set": args.eval_set[0]}
     for kwargs in (cfg["env_kwargs"], eval_kwargs):  # the env's own checks, with its words

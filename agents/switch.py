@@ -147,6 +147,7 @@ def main(argv=None) -> int:
     out = pathlib.Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     state_path = out.with_suffix(".cma.pkl")
+
     def draw(n, generation):
         change, patch = (n, 0) if args.cell == "change" else (0, n)
         return stratified_suite("train", 0, change, generation=generation, patch=patch)
