@@ -11,7 +11,10 @@ The policy under test (its name in the episodes files) against every other polic
 2. **loses in no cell by more than its interval**: for each contender, the cells where the
    paired interval of the difference, resampled within that cell, lies wholly below zero;
 3. **recovers at least half the headroom** between the single constant and the oracle:
-   (policy - single) / (oracle - single);
+   (policy - single) / (oracle - single), and with an interval the paired difference
+   policy - (single + oracle) / 2 on the same episodes (within cells), which is >= 0 exactly
+   when the share is >= 50% (the share itself has no usable interval: its denominator, the
+   headroom, is itself barely above zero);
 4. **beats the oracle on the change courses** (cells ``change`` and ``patch``): the paired
    difference within those cells, with its interval, and beside it the smallest difference an
    interval could show there at the pair's own discordance (``stats.detectable_difference``):
@@ -45,7 +48,7 @@ def check(episodes: list[dict], policy: str, oracle: dict | None,
     None for goals 1 and 2 alone (on ``policy``'s own episodes; ``headroom`` and
     ``changing_vs_oracle`` are then None). Policies whose names contain ``learned`` (other
     training seeds) are not contenders."""
-    from agents.oracle import aligned, recovered
+    from agents.oracle import aligned, completions, recovered, widest
     from biped_slope_env.benchmark.stats import detectable_difference, paired_bootstrap_ci
 
     def changing_pair(a, b) -> dict:  # on the change and patch courses
@@ -84,11 +87,20 @@ def check(episodes: list[dict], policy: str, oracle: dict | None,
     if oracle is None:
         out["headroom"] = out["changing_vs_oracle"] = None
         return out
-    orc = np.array([r["oracle"] for r in recs], dtype=float)
+    orcs = completions(oracle)  # one, unless some cells' outcomes are known as counts only
+    orc = orcs[0]  # means and counts are the same in every completion
     single = np.array([r["single"] for r in recs], dtype=float)
-    out["headroom"] = dict(oracle=float(orc.mean()), single=float(single.mean()),
-                           recovered=recovered(a, single, orc))
-    out["changing_vs_oracle"] = dict(changing_pair(a, orc), oracle=int(orc[changing].sum()))
+    out["headroom"] = dict(
+        oracle=float(orc.mean()), single=float(single.mean()), recovered=recovered(a, single, orc),
+        half_margin=widest([paired_bootstrap_ci(a, (single + o) / 2, cells) for o in orcs]),
+        completions=len(orcs))
+    if not changing.any():
+        out["changing_vs_oracle"] = None
+        return out
+    pairs = [changing_pair(a, o) for o in orcs]
+    out["changing_vs_oracle"] = dict(pairs[0], diff=widest([p["diff"] for p in pairs]),
+                                     detectable=min(p["detectable"] for p in pairs),
+                                     oracle=int(orc[changing].sum()))
     return out
 
 
@@ -111,8 +123,17 @@ def markdown(r: dict) -> str:
         lines += ["", "3. Headroom recovered: not computed (no oracle given)", "",
                   "4. On the change and patch courses: not computed (no oracle given)"]
     else:
+        m = h["half_margin"]
+        verdict = ("met" if m[1] > 0 else "met on the point estimate, not the interval"
+                   if m[0] >= 0 else "not met")
         lines += ["", f"3. Headroom recovered: {100 * h['recovered']:.0f}% (oracle "
-                  f"{h['oracle']:.3f}, single constant {h['single']:.3f}; the goal is 50%)", ""]
+                  f"{h['oracle']:.3f}, single constant {h['single']:.3f}; the goal is 50%); "
+                  f"policy - (single + oracle) / 2 = {ci(m)}: {verdict}"
+                  + (f" (widest over {h['completions']} placements of the cells known as "
+                     "counts only)" if h["completions"] > 1 else ""), ""]
+    if h is not None and c is None:
+        lines.append("4. On the change and patch courses: none in these episodes")
+    elif h is not None:
         lines.append(f"4. On the change and patch courses: {c['policy']}/{c['n']} against the "
                      f"oracle's {c['oracle']}/{c['n']}, difference {ci(c['diff'])}: "
                      f"{'met' if c['diff'][1] > 0 else 'not met'} (at this discordance an "

@@ -52,6 +52,15 @@ so that an interrupted run resumes after the last finished round, and a cell add
 searched alone), ``oracle.json`` (the picks,
 heldout per cell) and ``headroom.md`` (the table).
 
+    python -m agents.oracle --pool ... --single models/constant_strat.json \
+        --picks docs/data/oracle_r3_picks.json --out results/oracle_r3
+
+walks the picks an earlier search recorded (cell, pick name, its deciding-round successes)
+on heldout without searching again: each name is rebuilt from the same pool (``name+perturbK``
+from the round-1 winner and the cell's seed, ``perturbations``), and the recorded heldout
+counts, where the file has them, are checked cell by cell (``unreproduced_cells``). This is how
+the three-round oracle's ``oracle.json`` came back after it was lost with ``results/``.
+
     python -m agents.oracle --compare results/heldout/episodes.json --out results/oracle
 
 compares the oracle already in ``--out`` with every policy of an ``evaluate.py`` run on the
@@ -64,6 +73,7 @@ policy the share of the oracle's headroom over the single constant it recovers
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import pathlib
 import sys
@@ -89,10 +99,16 @@ def _run(args):
 
 def pool_members(files: list[str], progress: list[str],
                  knots: list[str] = ()) -> dict[str, list[float]]:
-    """Named candidate constants, duplicates (same action) dropped."""
+    """Named candidate constants, duplicates (same action) dropped. A pool file is named by its
+    stem, so two files with one stem are a ``ValueError`` (until session 34 the second replaced
+    the first silently: both recorded oracles' ``constant`` is ``models/search/constant.json``,
+    and ``models/constant.json``, listed beside it, was never in their pool)."""
     members = {"hand-tuned": [0.0] * 6}
     for f in files:
-        members[pathlib.Path(f).stem] = json.loads(pathlib.Path(f).read_text())["action"]
+        name = pathlib.Path(f).stem
+        if name in members:
+            raise ValueError(f"--pool {f}: a second pool file named {name!r}; rename one")
+        members[name] = json.loads(pathlib.Path(f).read_text())["action"]
     for f in progress:
         for h in json.loads(pathlib.Path(f).read_text()):
             x = np.clip(h["best_x"], -1, 1).tolist()
@@ -119,6 +135,27 @@ def cell_draws(cell: str, n: int, round_: int) -> list:
     rng = np.random.default_rng([ROLE_SEEDS["train"], SEARCH_SEED + cells().index(cell),
                                  round_])
     return [_draw(cell, rng) for _ in range(n)]
+
+
+def perturbations(winner: list[float], cell_index: int, n: int, sigma: float) -> list[list]:
+    """Round 2's ``n`` Gaussian perturbations of a cell's round-1 winner (σ ``sigma``, clipped to
+    [-1, 1]), drawn from a generator seeded by the cell alone: ``name+perturbK`` is the K-th."""
+    rng = np.random.default_rng([SEARCH_SEED, cell_index])
+    w = np.asarray(winner, dtype=float)
+    return [np.clip(w + sigma * rng.standard_normal(6), -1, 1).tolist() for _ in range(n)]
+
+
+def resolve_pick(name: str, cell_index: int, members: dict[str, list[float]],
+                 single: list[float], sigma: float) -> list[float]:
+    """The gains a recorded pick's name stands for: a pool member, ``single``, or
+    ``member+perturbK`` (rebuilt by ``perturbations``); a ``ValueError`` for any other name."""
+    base, _, k = name.partition("+perturb")
+    if name == SINGLE:
+        return list(single)
+    if base not in members or (k and not k.isdigit()):
+        raise ValueError(f"pick {name!r}: not in the pool ({', '.join(members)})")
+    return perturbations(members[base], cell_index, int(k) + 1, sigma)[-1] if k \
+        else list(members[base])
 
 
 def _best(scores: dict[str, np.ndarray]) -> list[str]:
@@ -156,12 +193,10 @@ def search(members: dict[str, list[float]], cell_names: list[str], args, pool, s
         cand = {}
         for c in todo:
             ranked = _best(r1[c])
-            rng = np.random.default_rng([SEARCH_SEED, cell_names.index(c)])
             cand[c] = {n: members[n] for n in ranked[:args.keep]}
-            w = np.array(members[ranked[0]])
-            for k in range(args.perturb):
-                x = np.clip(w + args.sigma * rng.standard_normal(6), -1, 1)
-                cand[c][f"{ranked[0]}+perturb{k}"] = x.tolist()
+            for k, x in enumerate(perturbations(members[ranked[0]], cell_names.index(c),
+                                                args.perturb, args.sigma)):
+                cand[c][f"{ranked[0]}+perturb{k}"] = x
         jobs, keys = [], []
         for c in todo:
             for s in cell_draws(c, args.round2, 2):
@@ -246,6 +281,56 @@ def confirm(cell_names: list[str], args, pool, saved: dict, save, single: list[f
     return picks
 
 
+def recorded_picks(path: str, members: dict[str, list[float]], single: list[float],
+                   sigma: float) -> tuple[dict, int]:
+    """Picks recorded by an earlier search (``{"search_episodes": N, "cells": {cell: {"name",
+    "successes", "n"}}}``), their gains rebuilt from the pool by ``resolve_pick``, so that an
+    oracle whose ``oracle.json`` was lost walks again without its search; and ``N``."""
+    from biped_slope_env.benchmark.stratified import cells
+
+    rec = json.loads(pathlib.Path(path).read_text())
+    names = cells()
+    if set(rec["cells"]) != set(names):
+        raise ValueError(f"the cells are not the stratified ones ({len(rec['cells'])} given, "
+                         f"{len(names)} expected)")
+    picks = {c: dict(name=p["name"], action=resolve_pick(p["name"], names.index(c), members,
+                                                         single, sigma),
+                     successes=int(p["successes"]), n=int(p["n"]))
+             for c, p in rec["cells"].items()}
+    return picks, int(rec["search_episodes"])
+
+
+def recorded_outcomes(result: dict, rec: dict, path: str) -> None:
+    """Where a picks file (``recorded_picks``) names pool members that may not be the original
+    search's (``unsure``: rebuilt from a search run again, whose generations may differ), the
+    walked outcomes of those cells are not the recorded oracle's: the recorded count is kept
+    (``cells[c]["oracle"]``, the walked one as ``walked``), and the records become that count,
+    all 1 or all 0, or, in between, unknown (None; ``ambiguous_cells`` gives the count, and
+    ``completions`` every placement of it). Every other cell's walked counts are checked
+    against the recorded ones (``unreproduced_cells``)."""
+    unsure = set(rec.get("unsure", []))
+    result["picks_file"], result["unreproduced_cells"], result["ambiguous_cells"] = path, [], {}
+    for c, t in result["cells"].items():
+        r = rec["cells"][c]
+        if t["pick"].partition("+perturb")[0] in unsure and "heldout" in r:
+            t["walked"], t["oracle"] = t["oracle"], int(r["heldout"])
+            known = None if 0 < t["oracle"] < t["n"] else bool(t["oracle"])
+            for x in result["heldout_records"]:
+                if x["cell"] == c:
+                    x["oracle"] = known
+            if known is None:
+                result["ambiguous_cells"][c] = t["oracle"]
+        elif "heldout" in r and (r["heldout"], r.get("single_heldout", t["single"])) != \
+                (t["oracle"], t["single"]):
+            result["unreproduced_cells"].append(c)
+    ok = sum(t["oracle"] for t in result["cells"].values())
+    result["heldout_oracle_success"] = ok / len(result["heldout_records"])
+    print(f"{len(result['cells']) - len(result['unreproduced_cells'])} of "
+          f"{len(result['cells'])} cells as recorded; not reproduced: "
+          f"{', '.join(result['unreproduced_cells']) or 'none'}; known as counts only: "
+          f"{', '.join(f'{c} ({k})' for c, k in result['ambiguous_cells'].items()) or 'none'}")
+
+
 def extends(old: dict, config: dict) -> bool:
     """Whether a search saved with settings ``old`` can go on under ``config``: every setting it
     was made with is the same, and ``config`` may only add some (a third round)."""
@@ -262,6 +347,9 @@ def main(argv=None) -> int:
                     help="a one-input schedule JSON: each knot's gains join the pool")
     ap.add_argument("--compare", metavar="EPISODES_JSON", default=None,
                     help="compare the oracle in --out with an evaluate.py run; no search")
+    ap.add_argument("--picks", metavar="PICKS_JSON", default=None,
+                    help="no search: walk the picks recorded in this file on heldout (names "
+                         "resolved against the pool, as the search named them)")
     ap.add_argument("--single", default=None,
                     help="the single constant (JSON) to compare with, chosen on val beforehand")
     ap.add_argument("--round1", type=int, default=3, help="episodes per candidate, round 1")
@@ -287,7 +375,10 @@ def main(argv=None) -> int:
     from agents.constant import ConstantPolicy
     from biped_slope_env.benchmark.stratified import cells, stratified_suite
 
-    members = pool_members(args.pool, args.progress, args.knots)
+    try:
+        members = pool_members(args.pool, args.progress, args.knots)
+    except (OSError, ValueError, KeyError) as e:
+        raise SystemExit(f"error: {e}") from None
     single = ConstantPolicy.load(args.single).action.tolist()
     cell_names = cells()
     heldout = stratified_suite("heldout")
@@ -298,18 +389,27 @@ def main(argv=None) -> int:
                   perturb=args.perturb, sigma=args.sigma)
     if args.round3 > 0:
         config.update(round3=args.round3, margin=args.margin, single=single)
-    saved = json.loads(state_file.read_text()) if state_file.exists() else {}
-    if saved and not extends(saved.get("config", {}), config):
-        raise SystemExit(f"error: {state_file} was written with other settings; "
-                         "remove it or pass the same ones")
-    saved["config"] = config
+    if args.picks:
+        try:
+            picks, n_search = recorded_picks(args.picks, members, single, args.sigma)
+        except (OSError, ValueError, KeyError) as e:
+            raise SystemExit(f"error: --picks {args.picks}: {e}") from None
+    else:
+        saved = json.loads(state_file.read_text()) if state_file.exists() else {}
+        if saved and not extends(saved.get("config", {}), config):
+            raise SystemExit(f"error: {state_file} was written with other settings; "
+                             "remove it or pass the same ones")
+        saved["config"] = config
 
     def save():
         atomic_write_text(state_file, json.dumps(saved))
 
     t0 = time.time()
     with process_pool(args.workers) as pool:
-        picks = search(members, cell_names, args, pool, saved, save, single)
+        if not args.picks:
+            picks = search(members, cell_names, args, pool, saved, save, single)
+            n_search = sum(len(v) for r in ("round1", "round2", "round3")
+                           for d in saved.get(r, {}).values() for v in d.values())
         jobs = [(picks[s.cell]["action"], s) for s in heldout] + [(single, s) for s in heldout]
         out = np.array(list(tqdm(pool.map(_run, jobs), total=len(jobs),
                                  desc="picks on heldout")), dtype=float)
@@ -322,9 +422,6 @@ def main(argv=None) -> int:
                         searched=f"{picks[c]['successes']}/{picks[c]['n']}",
                         n=int(m.sum()), oracle=int(oracle_ok[m].sum()),
                         single=int(single_ok[m].sum()))
-    n_search = sum(len(v) for d in saved["round1"].values() for v in d.values()) + \
-        sum(len(v) for d in saved["round2"].values() for v in d.values()) + \
-        sum(len(v) for d in saved.get("round3", {}).values() for v in d.values())
     result = dict(pool=members, single=args.single, search_episodes=n_search,
                   heldout_oracle_success=float(oracle_ok.mean()),
                   heldout_single_success=float(single_ok.mean()), cells=table,
@@ -333,9 +430,11 @@ def main(argv=None) -> int:
                                                       strict=True)],
                   wall_s=time.time() - t0,
                   command=" ".join(["python -m agents.oracle", *sys.argv[1:]]))
+    if args.picks:
+        recorded_outcomes(result, json.loads(pathlib.Path(args.picks).read_text()), args.picks)
     atomic_write_text(outdir / "oracle.json", json.dumps(result, indent=2))
     atomic_write_text(outdir / "headroom.md", headroom_markdown(result))
-    print(f"oracle {oracle_ok.mean():.3f} vs single constant ({args.single}) "
+    print(f"oracle {result['heldout_oracle_success']:.3f} vs single constant ({args.single}) "
           f"{single_ok.mean():.3f} on heldout; wrote {outdir}/oracle.json, headroom.md")
     return 0
 
@@ -356,21 +455,53 @@ def recovered(v: np.ndarray, single: np.ndarray, oracle: np.ndarray) -> float:
     return float((v.mean() - single.mean()) / head) if head > 0 else float("nan")
 
 
+def completions(oracle: dict) -> list[np.ndarray]:
+    """The oracle's per-episode heldout outcomes (1/0, in the order of its records): one array,
+    or, where ``ambiguous_cells`` gives a cell whose count alone is known (its records' ``oracle``
+    is None: a rebuilt pick that may not be the original, ``--picks``), one array for every
+    placement of that count among the cell's episodes."""
+    recs = oracle["heldout_records"]
+    base = np.array([np.nan if r["oracle"] is None else float(r["oracle"]) for r in recs])
+    cells = np.array([r["cell"] for r in recs])
+    slots = [(np.flatnonzero(np.isnan(base) & (cells == c)), int(k))
+             for c, k in oracle.get("ambiguous_cells", {}).items()]
+    if sum(len(i) for i, _ in slots) != int(np.isnan(base).sum()):
+        raise ValueError("an oracle record without an outcome lies outside ambiguous_cells")
+    out = []
+    for choice in itertools.product(*(itertools.combinations(i, k) for i, k in slots)):
+        o = np.nan_to_num(base, nan=0.0)
+        for ones in choice:
+            o[list(ones)] = 1.0
+        out.append(o)
+    return out
+
+
+def widest(intervals: list[tuple]) -> tuple[float, float, float]:
+    """(mean, the lowest low, the highest high) of intervals of one mean (over ``completions``:
+    every placement has the same counts, so the same mean)."""
+    return (float(intervals[0][0]), float(min(i[1] for i in intervals)),
+            float(max(i[2] for i in intervals)))
+
+
 def compare(oracle: dict, episodes: list[dict]) -> dict:
-    """The oracle against each evaluated policy on the same heldout episodes."""
+    """The oracle against each evaluated policy on the same heldout episodes (intervals widened
+    over ``completions`` where the oracle's outcomes are known per cell only)."""
     from biped_slope_env.benchmark.stats import paired_bootstrap_ci, stratified_bootstrap_ci
 
     recs = oracle["heldout_records"]
     key = [(r["cell"], r["seed"]) for r in recs]
     cells = [r["cell"] for r in recs]
-    orc = np.array([r["oracle"] for r in recs], dtype=float)
+    orcs = completions(oracle)
+    orc = orcs[0]  # for means and counts, the same in every completion
     single = np.array([r["single"] for r in recs], dtype=float)
     head = orc.mean() - single.mean()
-    out = dict(oracle=stratified_bootstrap_ci(orc, cells), single=float(single.mean()),
-               headroom=float(head), policies={})
+    out = dict(oracle=widest([stratified_bootstrap_ci(o, cells) for o in orcs]),
+               single=float(single.mean()), headroom=float(head), policies={},
+               completions=len(orcs))
     for name in dict.fromkeys(e["policy"] for e in episodes):
         v = aligned(episodes, name, key)
-        row = dict(success=float(v.mean()), diff=paired_bootstrap_ci(v, orc, cells),
+        row = dict(success=float(v.mean()),
+                   diff=widest([paired_bootstrap_ci(v, o, cells) for o in orcs]),
                    headroom_recovered=recovered(v, single, orc))
         for c in ("change", "patch"):
             m = np.array([k[0] == c for k in key])
@@ -412,8 +543,8 @@ def headroom_markdown(result: dict) -> str:
     from biped_slope_env.benchmark.stats import paired_bootstrap_ci
 
     recs = result["heldout_records"]
-    d, lo, hi = paired_bootstrap_ci([r["oracle"] for r in recs], [r["single"] for r in recs],
-                                    [r["cell"] for r in recs])
+    single, cells = [r["single"] for r in recs], [r["cell"] for r in recs]
+    d, lo, hi = widest([paired_bootstrap_ci(o, single, cells) for o in completions(result)])
     lines = [f"Per-condition oracle (the best of {len(result['pool'])} constants and local "
              f"perturbations, searched per cell on {result['search_episodes']} train-role "
              f"episodes) against the single constant ({result['single']}, chosen on val), on "
@@ -427,6 +558,11 @@ def headroom_markdown(result: dict) -> str:
         lines.append(f"| {md_cell(c)} | {t['pick']} | {t['searched']} | "
                      f"{t['oracle']}/{t['n']} | "
                      f"{t['single']}/{t['n']} | {t['oracle'] - t['single']:+d} |")
+    if result.get("ambiguous_cells"):
+        lines += ["", "Known as counts only (the rebuilt pick may not be the original; intervals "
+                  "are the widest over every placement of the count): " + ", ".join(
+                      f"{md_cell(c)} ({k}/{result['cells'][c]['n']})"
+                      for c, k in result["ambiguous_cells"].items()) + "."]
     return "\n".join(lines) + "\n"
 
 

@@ -165,6 +165,10 @@ def test_goal_check_on_a_known_case():
     assert r["contenders"]["C"]["diff"][0] == pytest.approx(4 / 15)
     assert [x["cell"] for x in r["cell_losses"]["C"]] == ["b"]
     assert r["headroom"]["recovered"] == pytest.approx((9 / 15) / (10 / 15))
+    # at least half the headroom <=> policy - (single + oracle) / 2 >= 0, paired per episode:
+    # 9/15 - (0 + 10/15) / 2 = 4/15; cells a and b cancel in every resample, change keeps it > 0
+    half = r["headroom"]["half_margin"]
+    assert half[0] == pytest.approx(4 / 15) and half[1] > 0
     assert r["changing_vs_oracle"]["policy"] == 4 and r["changing_vs_oracle"]["diff"][1] > 0
     x = r["changing_vs_contenders"]["C"]
     assert (x["policy"], x["contender"], x["n"]) == (4, 0, 5) and x["diff"][1] > 0
@@ -248,3 +252,89 @@ def test_merging_two_runs_episodes_pairs_them_as_one_run_would(tmp_path):
     shifted = [dict(e, seed=e["seed"] + 100) for e in run("new")]
     with pytest.raises(ValueError, match="same episodes"):
         merge_rows([run("old"), shifted])
+
+
+def test_a_recorded_oracle_pick_is_rebuilt_from_its_name(tmp_path):
+    """``resolve_pick`` gives a pool member, the single constant, or the K-th perturbation of a
+    member exactly as round 2 drew it (``perturbations``, seeded by the cell); ``recorded_picks``
+    refuses names outside the pool and a file whose cells are not the stratified ones."""
+    from agents.oracle import SINGLE, perturbations, recorded_picks, resolve_pick
+    from biped_slope_env.benchmark.stratified import cells
+
+    members = {"hand-tuned": [0.0] * 6, "c": [0.5, -0.5, 0.2, 0.9, -1.0, 0.0]}
+    single = [0.1] * 6
+    three = perturbations(members["c"], 7, 3, 0.3)
+    assert resolve_pick("c+perturb2", 7, members, single, 0.3) == three[2]
+    assert resolve_pick("c+perturb0", 7, members, single, 0.3) == three[0] != three[1]
+    assert perturbations(members["c"], 8, 1, 0.3)[0] != three[0]  # another cell, other draws
+    assert all(-1 <= v <= 1 for x in three for v in x)
+    assert resolve_pick("c", 7, members, single, 0.3) == members["c"]
+    assert resolve_pick(SINGLE, 7, members, single, 0.3) == single
+    with pytest.raises(ValueError, match="not in the pool"):
+        resolve_pick("d+perturb1", 7, members, single, 0.3)
+    names = cells()
+    f = tmp_path / "picks.json"
+    f.write_text(json.dumps(dict(search_episodes=10, cells={
+        c: dict(name="c+perturb1" if i == 3 else "hand-tuned", successes=2, n=3)
+        for i, c in enumerate(names)})))
+    picks, n = recorded_picks(str(f), members, single, 0.3)
+    assert n == 10 and picks[names[3]]["action"] == perturbations(members["c"], 3, 2, 0.3)[1]
+    f.write_text(json.dumps(dict(search_episodes=10, cells={names[0]: dict(
+        name="c", successes=1, n=1)})))
+    with pytest.raises(ValueError, match="not the stratified"):
+        recorded_picks(str(f), members, single, 0.3)
+
+
+def test_two_oracle_pool_files_with_one_name_are_an_error(tmp_path):
+    """A pool member is named by its file's stem; a second file of that stem used to replace
+    the first silently (both recorded oracles lost ``models/constant.json`` that way)."""
+    from agents.oracle import pool_members
+
+    for d in ("a", "b"):
+        (tmp_path / d).mkdir()
+        (tmp_path / d / "constant.json").write_text(json.dumps(dict(action=[0.1] * 6)))
+    one = pool_members([str(tmp_path / "a" / "constant.json")], [])
+    assert list(one) == ["hand-tuned", "constant"]
+    with pytest.raises(ValueError, match="a second pool file named 'constant'"):
+        pool_members([str(tmp_path / d / "constant.json") for d in ("a", "b")], [])
+
+
+def test_an_oracle_known_by_counts_in_some_cells_widens_its_intervals_over_every_placement():
+    """A rebuilt pick that may not be the original keeps its recorded count (``unsure``): a
+    cell of 3 with 1 success recorded becomes 3 placements, all with the oracle's mean, and
+    the goal-3 interval is the widest over them; an all-success cell is known outright."""
+    from agents.goals import check
+    from agents.oracle import completions, recorded_outcomes
+
+    cells = ["a"] * 3 + ["b"] * 3 + ["c"] * 3
+    walked = [1, 1, 1, 1, 1, 0, 0, 0, 0]  # what the rebuilt picks walked
+    result = dict(
+        cells={"a": dict(pick="u+perturb1", n=3, oracle=3, single=0),
+               "b": dict(pick="s", n=3, oracle=2, single=2),
+               "c": dict(pick="u", n=3, oracle=0, single=0)},
+        heldout_records=[dict(cell=c, seed=i, oracle=bool(o), single=c == "b" and i < 5)
+                         for i, (c, o) in enumerate(zip(cells, walked, strict=True))])
+    rec = dict(unsure=["u"], cells={"a": dict(heldout=1), "b": dict(heldout=2),
+                                    "c": dict(heldout=3)})
+    recorded_outcomes(result, rec, "picks.json")
+    assert result["ambiguous_cells"] == {"a": 1} and result["unreproduced_cells"] == []
+    assert result["cells"]["a"]["walked"] == 3 and result["cells"]["c"]["oracle"] == 3
+    assert [r["oracle"] for r in result["heldout_records"]][6:] == [True] * 3  # c: all walked
+    orcs = completions(result)
+    assert len(orcs) == 3 and {tuple(o[:3]) for o in orcs} == {(1, 0, 0), (0, 1, 0), (0, 0, 1)}
+    assert all(o.sum() == 6 for o in orcs)
+    eps = [dict(policy="P", cell=c, seed=i, success=i in (0, 3, 4, 6, 7, 8))
+           for i, c in enumerate(cells)]
+    h = check(eps, "P", result)["headroom"]
+    assert h["completions"] == 3 and h["oracle"] == pytest.approx(6 / 9)
+    from biped_slope_env.benchmark.stats import paired_bootstrap_ci
+
+    a = np.array([e["success"] for e in eps], dtype=float)
+    single = np.array([r["single"] for r in result["heldout_records"]], dtype=float)
+    each = [paired_bootstrap_ci(a, (single + o) / 2, cells) for o in orcs]
+    assert h["half_margin"] == pytest.approx((each[0][0], min(x[1] for x in each),
+                                              max(x[2] for x in each)))
+    assert len({x[1] for x in each}) > 1  # the placements do differ
+    from agents.goals import markdown
+
+    assert "widest over 3 placements" in markdown(check(eps, "P", result))
