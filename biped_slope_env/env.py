@@ -79,7 +79,10 @@ STEP_OBS_SIZE = CONTROLLER_OBS_SIZE + sum(n for _, n in STEP_OBSERVATION_FIELDS)
 _OBS_SLICES = {name: slice(i, i + n) for name, (i, n) in
                (OBSERVATION_STRUCTURE | CONTROLLER_OBSERVATION_STRUCTURE
                 | STEP_OBSERVATION_STRUCTURE).items()}
-DECISIONS = ("period", "step")  # a decision every decision_period_s, or one per gait step
+# a decision every decision_period_s; one per gait step (at each landing); or at each landing
+# and, on an early contact, at the start of the arc (issue 15's "optionally also at the start of
+# the arc": the first decision period after the walker enters its arc phase)
+DECISIONS = ("period", "step", "arc")
 
 
 def observation_field(obs: np.ndarray, name: str) -> np.ndarray:
@@ -216,8 +219,11 @@ class BipedSlopeEnv(gym.Env):
 
     With ``decision="step"`` a decision is one gait step: the action's gains hold until the
     next landing (or the end), and the torso and COG terms are the means over the step's
-    decision periods. ``terminate_on_success=True`` ends a completed course as *terminated*
-    (nothing to bootstrap beyond it); only the time limit is then a truncation.
+    decision periods. ``decision="arc"`` adds a decision when an early toe or heel contact
+    starts the arc (Eq. 13-18), at the end of the first decision period in it: a step is then
+    one decision (no arc) or two (swing, then arc to landing). ``terminate_on_success=True``
+    ends a completed course as *terminated* (nothing to bootstrap beyond it); only the time
+    limit is then a truncation.
 
     ``reset(options={"terrain": [(x_start_m, angle_deg), ...]})`` fixes one episode's ground.
 
@@ -255,7 +261,7 @@ class BipedSlopeEnv(gym.Env):
     | reward_weights | None | overrides of ``DEFAULT_REWARD_WEIGHTS`` |
     | controller_obs | False | append T and the DOB's estimates to the observation |
     | step_obs | False | also append what the last step taught (``STEP_OBSERVATION_FIELDS``) |
-    | decision | "period" | "period": decide every decision_period_s; "step": at each landing |
+    | decision | "period" | "period", "step" (at each landing) or "arc" (also at an arc's start) |
     | terminate_on_success | False | a completed course is terminated, not truncated |
     | render_mode | None | "rgb_array" or "human" |
     | width, height | 640, 360 | rendered frame size |
@@ -451,8 +457,9 @@ class BipedSlopeEnv(gym.Env):
         hip_x = plant.hip_x_m()
         work0 = sim.walker.dob.work
         landed0 = len(sim.walker.records)
+        in_arc0 = sim.walker.phase == Phase.ARC
         chunks, torso_sq, cog_sum = 0, 0.0, 0.0
-        while True:  # one decision period, or (decision="step") until the next landing
+        while True:  # one decision period, or (decision="step"/"arc") until the next event
             fallen = sim.run(self.n_ticks)
             self._payload_change()
             if fallen:
@@ -465,7 +472,9 @@ class BipedSlopeEnv(gym.Env):
             if self.step_obs:
                 self._accumulate_step(e)
             if (self.decision == "period" or len(sim.walker.records) > landed0
-                    or plant.data.time >= ep["time_limit_s"]):
+                    or plant.data.time >= ep["time_limit_s"]
+                    or (self.decision == "arc" and not in_arc0
+                        and sim.walker.phase == Phase.ARC)):
                 break
         energy = sim.walker.dob.work - work0
         ep["energy_j"] += energy

@@ -274,6 +274,34 @@ def test_step_decisions_one_per_landing_with_the_same_physics():
         gym.make("BipedSlope-v0", decision="landing")
 
 
+def test_arc_decisions_add_one_at_the_start_of_the_arc_with_the_same_physics():
+    """decision="arc": a decision at each landing and one when an arc starts (the first period
+    in it); with the zero action the landings are those of decisions every 0.1 s, and a step
+    is one decision or two."""
+    kw = dict(slope_set="paper", course_steps=4)
+    arc = gym.make("BipedSlope-v0", decision="arc", **kw)
+    per_period = gym.make("BipedSlope-v0", **kw)
+    arc.reset(seed=0)
+    per_period.reset(seed=0)
+    ends = []
+    while True:
+        *_, term, trunc, info = arc.step(np.zeros(6, np.float32))
+        ends.append((info["steps_completed"], info["phase"]))
+        if term or trunc:
+            break
+    while True:
+        *_, term2, trunc2, _ = per_period.step(np.zeros(6, np.float32))
+        if term2 or trunc2:
+            break
+    t_arc = [r.t_land_s for r in arc.unwrapped.sim.walker.records]
+    assert t_arc == [r.t_land_s for r in per_period.unwrapped.sim.walker.records]
+    in_arc = [e for e in ends if e[1] == "arc"]
+    assert in_arc, "the paper's slope has early contacts: some decision must end in the arc"
+    assert len(ends) == 4 + len(in_arc)  # one per landing, one per arc
+    for (n0, p0), (n1, _) in zip(ends, ends[1:], strict=False):
+        assert n1 - n0 == 1 if p0 == "arc" else n1 - n0 <= 1  # after an arc decision, a landing
+
+
 def test_success_is_rewarded_terminated_and_a_stall_is_penalised():
     kw = dict(slope_set="paper", course_steps=2, decision="step", terminate_on_success=True,
               reward_weights={"success": 50.0, "stall": 30.0})

@@ -338,3 +338,41 @@ def test_an_oracle_known_by_counts_in_some_cells_widens_its_intervals_over_every
     from agents.goals import markdown
 
     assert "widest over 3 placements" in markdown(check(eps, "P", result))
+
+
+def _benchmark(name: str):
+    import importlib.util
+    import pathlib
+
+    path = pathlib.Path(__file__).resolve().parents[1] / "benchmarks" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(name, path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_the_changing_screen_pairs_each_variant_with_its_sibling_and_pools_the_pairs():
+    """``benchmarks/changing_screen.py`` on a known case: 4 courses; variant A wins 2 its sibling
+    loses and loses none (+0.5), variant B wins 1 and loses 1 (0); pooled, 3 won 1 lost, +0.25."""
+    mod = _benchmark("changing_screen")
+    cells = ["change", "change", "patch", "patch"]
+    ok = {"A": np.array([1, 1, 1, 0.]), "a": np.array([0, 0, 1, 0.]),
+          "B": np.array([1, 0, 0, 1.]), "b": np.array([0, 1, 0, 1.])}
+    text = mod.screen(ok, cells, [("A", "a"), ("B", "b")])
+    assert "4 fresh changing courses (change 2, patch 2)" in text
+    assert "| A | 3/4 |" in text and "| b | 2/4 |" in text
+    assert "| A − a | 2 / 0 | +0.500" in text and "| B − b | 1 / 1 | +0.000" in text
+    assert "| pooled over the 2 pairs | 3 / 1 | +0.250" in text
+
+
+def test_arc_decisions_summary_counts_the_steps_with_an_arc_and_how_long_they_hold():
+    """``benchmarks/arc_decisions.py``: a step without an arc has no hold; quantiles and the
+    share of the step are over the steps with one."""
+    mod = _benchmark("arc_decisions")
+    rows = [dict(cell="flat|T1.0-1.6|0-1kg", t_period_s=1.2, arc=True, hold_s=0.1, step_s=1.0),
+            dict(cell="flat|T1.0-1.6|0-1kg", t_period_s=1.2, arc=False, hold_s=None, step_s=1.0),
+            dict(cell="change", t_period_s=2.5, arc=True, hold_s=0.5, step_s=2.5)]
+    text = mod.summarise(rows)
+    assert "| all | 3 | 2 (67%) | 300 ms [140, 460] | 50% | 15.0% |" in text
+    assert "| flat | 2 | 1 (50%) | 100 ms [100, 100] | 0% | 10.0% |" in text
+    assert "| T2.3-3.0 | 1 | 1 (100%) | 500 ms [500, 500] | 100% | 20.0% |" in text
