@@ -6,6 +6,9 @@
 # longer than 0.2 s), the step's end, where the landing is decided
 # (benchmarks/arc_decisions.py). Everything else is ppo_residual_change.yml's, for fine-tuning
 # the same parents (train.py --init-from models/ppo_residual_30k/sN), so the two compare.
+# Outcome (four seeds, runs/residual_change_arc/s0-s3, session 34): on 96 fresh changing
+# courses (benchmarks/changing_screen.py --generation 916) +0.003 [-0.039, +0.044] over the
+# one-decision siblings, pooled; not taken further (README "Toward goal 4").
 #   python train.py --config agents/ppo_residual_change_arc.yml --init-from models/ppo_residual_30k/s0 \
 #       --seed 150 --out runs/residual_change_arc/s0 --n-envs 1 --timesteps 9000 --eval-freq 3000 \
 #       --eval-episodes 43 --checkpoint-freq 3000 --action-offset models/constant_strat.json

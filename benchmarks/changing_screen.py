@@ -10,7 +10,9 @@ from about 6 courses; a lever is therefore screened on a fresh ``train``-role dr
 ``val`` or ``heldout``) of ``--change`` change and ``--patch`` friction-patch courses. Each
 ``--pair NEW=OLD`` is a variant and the policy it is compared with (the same parent, say); every
 policy walks the same courses, and the pairs' differences are pooled over pairs, paired within
-pair and cell (``stats.paired_bootstrap_ci``). Writes ``episodes.json`` and ``screen.md``.
+pair and cell (``stats.paired_bootstrap_ci``). ``--reuse`` takes an earlier screen's outcomes
+of the same policy files on the same courses (matched by cell and seed), so a screen grows by
+pairs without walking the old ones again. Writes ``episodes.json`` and ``screen.md``.
 """
 
 from __future__ import annotations
@@ -54,6 +56,18 @@ def screen(ok: dict[str, np.ndarray], cells: list[str], pairs: list[tuple[str, s
     return "\n".join(lines) + "\n"
 
 
+def reused(files: list[list[dict]], specs: list[str], keys: list[tuple]) -> dict:
+    """Outcomes (1/0, in the order of ``keys``, (cell, seed) pairs) of the policies in ``specs``
+    that an earlier screen walked on exactly these courses; the others are walked again."""
+    ok = {}
+    for old in files:
+        for s in specs:
+            mine = {(e["cell"], e["seed"]): float(e["success"]) for e in old if e["policy"] == s}
+            if set(mine) == set(keys):
+                ok[s] = np.array([mine[k] for k in keys])
+    return ok
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -64,6 +78,9 @@ def main(argv=None) -> int:
                     help="the train-role draw: a fresh one, not a search's or a screen's before")
     ap.add_argument("--change", type=int, default=48)
     ap.add_argument("--patch", type=int, default=48)
+    ap.add_argument("--reuse", action="append", default=[], metavar="EPISODES_JSON",
+                    help="an earlier screen's episodes.json: policies it walked on these same "
+                         "courses are not walked again")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", default="results/screen")
     args = ap.parse_args(argv)
@@ -78,11 +95,19 @@ def main(argv=None) -> int:
         raise SystemExit(f"error: {e}") from None
     courses = stratified_suite("train", per_cell=0, change=args.change, patch=args.patch,
                                generation=args.generation)
-    jobs = [(s, c, False, False) for s in specs for c in courses]
+    keys = [(c.cell, c.seed) for c in courses]
+    try:
+        ok = reused([json.loads(pathlib.Path(f).read_text()) for f in args.reuse], specs, keys)
+    except (OSError, ValueError) as e:
+        raise SystemExit(f"error: --reuse: {e}") from None
+    todo = [s for s in specs if s not in ok]
+    jobs = [(s, c, False, False) for s in todo for c in courses]
     with process_pool(args.workers) as pool:
         res = list(tqdm(pool.map(run_job, jobs), total=len(jobs), desc="episodes"))
-    ok = {s: np.array([float(r["success"]) for r in res[i * len(courses):(i + 1) * len(courses)]])
-          for i, s in enumerate(specs)}
+    n = len(courses)
+    ok.update({s: np.array([float(r["success"]) for r in res[i * n:(i + 1) * n]])
+               for i, s in enumerate(todo)})
+    ok = {s: ok[s] for s in specs}
     cells = [c.cell for c in courses]
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

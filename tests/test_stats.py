@@ -363,6 +363,13 @@ def test_the_changing_screen_pairs_each_variant_with_its_sibling_and_pools_the_p
     assert "| A | 3/4 |" in text and "| b | 2/4 |" in text
     assert "| A − a | 2 / 0 | +0.500" in text and "| B − b | 1 / 1 | +0.000" in text
     assert "| pooled over the 2 pairs | 3 / 1 | +0.250" in text
+    # an earlier screen's outcomes are reused only for a policy that walked exactly these courses
+    keys = [("change", 1), ("patch", 2)]
+    old = [dict(policy="A", cell="patch", seed=2, success=False),
+           dict(policy="A", cell="change", seed=1, success=True),
+           dict(policy="B", cell="change", seed=1, success=True)]  # B: one course missing
+    got = mod.reused([old], ["A", "B", "C"], keys)
+    assert list(got) == ["A"] and list(got["A"]) == [1.0, 0.0]
 
 
 def test_arc_decisions_summary_counts_the_steps_with_an_arc_and_how_long_they_hold():
