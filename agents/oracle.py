@@ -401,12 +401,12 @@ def main(argv=None) -> int:
                              "remove it or pass the same ones")
         saved["config"] = config
 
-    def save():
-        atomic_write_text(state_file, json.dumps(saved))
+        def save():
+            atomic_write_text(state_file, json.dumps(saved))
 
     t0 = time.time()
     with process_pool(args.workers) as pool:
-        if not args.picks:
+        if not args.picks:  # a search (``--picks`` has its picks already)
             picks = search(members, cell_names, args, pool, saved, save, single)
             n_search = sum(len(v) for r in ("round1", "round2", "round3")
                            for d in saved.get(r, {}).values() for v in d.values())
