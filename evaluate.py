@@ -206,6 +206,10 @@ def main(argv=None) -> int:
     console = Console() if sys.stdout.isatty() else Console(width=160)
     try:
         specs = expand_specs(args.policy or ["baseline"])
+        for s in specs:
+            if s.startswith("teacher:"):
+                raise PolicyError(f"{s}: a teacher reads the true conditions, so it is never a "
+                                  "contender (a diagnostic: benchmarks/changing_screen.py)")
         names = [policy_name(s) for s in specs]  # fail fast, before any episode runs
         sets = build_sets(args)
         if args.video:

@@ -172,10 +172,10 @@ def _prepare(args) -> dict:
         env = gym.make("BipedSlope-v0", **kwargs)
         n_obs = env.observation_space.shape[0]
         env.close()
-    if init and cfg["normalize"] is not None:
-        _check_statistics(args.init_from, init[1], n_obs, cfg)
+    widen = bool(init and cfg["normalize"] is not None
+                 and _check_statistics(args.init_from, init[1], n_obs, cfg))
     n_envs = args.n_envs or cfg["n_envs"]
-    return {"cfg": cfg, "out": out, "save": save, "init": init, "anchor": anchor,
+    return {"cfg": cfg, "out": out, "save": save, "init": init, "widen": widen, "anchor": anchor,
             "offset": offset, "n_envs": n_envs,
             "total": args.timesteps or cfg["n_timesteps"], "eval_kwargs": eval_kwargs,
             "eval_suite": eval_suite,
@@ -199,22 +199,28 @@ def _init_from(run: str, offset: list | None, cfg: dict) -> tuple[pathlib.Path, 
     return model, vn
 
 
-def _check_statistics(run: str, path: pathlib.Path, n_obs: int, cfg: dict) -> None:
-    """A warm start's observation statistics must be for this config's observation."""
+def _check_statistics(run: str, path: pathlib.Path, n_obs: int, cfg: dict) -> bool:
+    """A warm start's observation statistics must be for this config's observation; or, for a
+    teacher (``privileged_actor``), for the observation without the truth, which the warm start
+    then widens (``agents.teacher``). True when it does."""
     import pickle
 
-    if cfg["privileged_critic"]:
-        from agents.privileged import PRIVILEGED
+    from agents.privileged import PRIVILEGED
 
+    plain = n_obs
+    if cfg["privileged_critic"] or cfg["privileged_actor"]:
         n_obs += len(PRIVILEGED)
     try:
         with open(path, "rb") as f:
             shape = pickle.load(f).obs_rms.mean.shape
     except Exception as e:  # noqa: BLE001  (any unpickling failure means a bad file)
         raise ValueError(f"--init-from {run}: {path.name} cannot be read: {e}") from None
+    if cfg["privileged_actor"] and shape == (plain,):
+        return True
     if shape != (n_obs,):
         raise ValueError(f"--init-from {run}: its observation statistics are for observations "
                          f"of shape {shape}, this config's env gives ({n_obs},)")
+    return False
 
 
 def _anchor(args, cfg: dict, out: pathlib.Path) -> tuple[str, float] | None:
@@ -271,12 +277,14 @@ def _train(args, argv, run: dict) -> int:
     from stable_baselines3.common.callbacks import CallbackList
     from stable_baselines3.common.vec_env import VecNormalize
 
+    from agents.teacher import widen_parameters, widen_vecnormalize
     from biped_slope_env.benchmark.report import package_versions
     from biped_slope_env.controller import COMPILE_NOTE, compiled_on_disk
 
     cfg, out, n_envs, total, offset = (run[k] for k in ("cfg", "out", "n_envs", "total",
                                                          "offset"))
     eval_kwargs = run["eval_kwargs"]
+    privileged = cfg["privileged_critic"] or cfg["privileged_actor"]  # agents/privileged.py
     if not compiled_on_disk():
         print(COMPILE_NOTE, flush=True)
     if offset is not None:
@@ -284,12 +292,12 @@ def _train(args, argv, run: dict) -> int:
             {"action": offset, "source": str(args.action_offset)}, indent=2))
     venv = make_vec_env(cfg["env_kwargs"], n_envs, args.seed, normalize=None,
                         action_offset=offset, env_wrapper=cfg["env_wrapper"],
-                        privileged=cfg["privileged_critic"],
-                        residual_cost=cfg["residual_cost"], anchor=run["anchor"])
+                        privileged=privileged, residual_cost=cfg["residual_cost"],
+                        anchor=run["anchor"])
     eval_env = make_vec_env(eval_kwargs, 1, args.seed + 10_000, normalize=None,
                             action_offset=offset, suite=run["eval_suite"],
-                            privileged=cfg["privileged_critic"],
-                            residual_cost=cfg["residual_cost"], anchor=run["anchor"])
+                            privileged=privileged, residual_cost=cfg["residual_cost"],
+                        anchor=run["anchor"])
     if args.resume:
         model_path, vn_path = run["save"]
         if cfg["normalize"] is not None:
@@ -300,9 +308,11 @@ def _train(args, argv, run: dict) -> int:
                                                tensorboard_log=str(out / "tb"))
         print(f"resuming {model_path} at {model.num_timesteps} steps")
     else:
-        if cfg["normalize"] is not None and run["init"]:  # the earlier run's statistics
-            venv = VecNormalize.load(str(run["init"][1]), venv)
-            eval_env = VecNormalize.load(str(run["init"][1]), eval_env)
+        # the earlier run's statistics (a teacher's widened by the truth, agents/teacher.py)
+        load_vn = widen_vecnormalize if run["widen"] else VecNormalize.load
+        if cfg["normalize"] is not None and run["init"]:
+            venv = load_vn(str(run["init"][1]), venv)
+            eval_env = load_vn(str(run["init"][1]), eval_env)
             eval_env.training, eval_env.norm_reward = False, False
         elif cfg["normalize"] is not None:
             venv = VecNormalize(venv, **cfg["normalize"])
@@ -310,8 +320,11 @@ def _train(args, argv, run: dict) -> int:
                                     gamma=cfg["normalize"]["gamma"])
         model = make_model(cfg, venv, args.seed, tensorboard_log=str(out / "tb"))
         if run["init"]:  # this config's hyperparameters, the earlier run's weights
+            source = str(run["init"][0])
             try:
-                model.set_parameters(str(run["init"][0]), device="cpu")
+                if run["widen"]:  # the truth's inputs start with zero weights
+                    source = widen_parameters(source, venv.observation_space.shape[0])
+                model.set_parameters(source, device="cpu")
             except (ValueError, RuntimeError) as e:
                 raise WarmStartError(f"--init-from {args.init_from}: its model does not fit "
                                      f"this config's policy ({str(e).splitlines()[0]})") from None

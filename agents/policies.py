@@ -5,6 +5,8 @@
     schedule:PATH         gains interpolated over what the controller knows (agents/schedule.py)
     PATH                  an SB3 PPO run folder or model .zip (agents/sb3.py)
     sweep:DIR             every trial of a gathered sweep (sweep.py): each trial's run folder
+    teacher:PATH          a run whose actor reads the true conditions (agents/teacher.py): a
+                          diagnostic only; evaluate.py refuses it
 
 ``run_job`` is what ``evaluate.py`` hands to its worker processes: it lives in an importable
 module so that a ``spawn``/``forkserver`` worker can find it, and each worker loads each policy
@@ -57,6 +59,8 @@ def load_policy(spec: str):
             return SchedulePolicy.load(spec.split(":", 1)[1])
         except (FileNotFoundError, ValueError) as e:
             raise PolicyError(str(e)) from None
+    if spec.startswith("teacher:"):
+        return SB3Policy(spec.split(":", 1)[1], teacher=True)
     return SB3Policy(spec)
 
 
@@ -70,4 +74,5 @@ def run_job(args: tuple[str, EpisodeSpec, bool, bool]) -> dict:
     policy = load_policy(spec_str)
     norm = getattr(policy, "normalize_obs", None)
     return run_policy_episode(policy, episode, normalize_obs=norm, record=record, video=video,
-                              env_kwargs=getattr(policy, "env_kwargs", None))
+                              env_kwargs=getattr(policy, "env_kwargs", None),
+                              env_wrapper=getattr(policy, "env_wrapper", None))

@@ -30,7 +30,7 @@ ENV_ID = "BipedSlope-v0"
 QUALIFIED_ID = "biped_slope_env:BipedSlope-v0"  # imports the package in worker processes
 DEFAULT_CONFIG = pathlib.Path(__file__).with_name("ppo.yml")
 _ZOO_ONLY = ("n_envs", "n_timesteps", "normalize", "env_kwargs", "policy", "env_wrapper",
-             "privileged_critic", "residual_cost", "anchor_cost")
+             "privileged_critic", "privileged_actor", "residual_cost", "anchor_cost")
 
 
 def _eval_dict(text: str, key: str) -> dict:
@@ -108,12 +108,18 @@ def load_config(path: str | pathlib.Path = DEFAULT_CONFIG, env_id: str = ENV_ID)
         "env_wrapper": _wrapper(hp.get("env_wrapper"), path),
         # the critic sees the true conditions, the actor does not (agents/privileged.py)
         "privileged_critic": bool(hp.get("privileged_critic", False)),
+        # the actor sees them too: a teacher, a diagnostic that never walks the benchmark
+        # (agents/teacher.py)
+        "privileged_actor": bool(hp.get("privileged_actor", False)),
         # a cost per decision on the policy's residual, cost × mean(a²) (offset_wrapper_class)
         "residual_cost": _cost(hp.get("residual_cost", 0.0), path, "residual_cost"),
         # a cost per decision on leaving the warm start's policy (agents/anchor.py; needs
         # train.py --init-from, the run it anchors to)
         "anchor_cost": _cost(hp.get("anchor_cost", 0.0), path, "anchor_cost"),
     }
+    if cfg["privileged_critic"] and cfg["privileged_actor"]:
+        raise ValueError(f"{path}: privileged_critic and privileged_actor: pass one (a teacher's "
+                         "actor and critic both see the truth)")
     norm = hp.get("normalize", False)
     if isinstance(norm, str):
         cfg["normalize"] = _eval_dict(norm, "normalize")
@@ -214,9 +220,10 @@ def make_vec_env(env_kwargs: dict, n_envs: int, seed: int, normalize: dict | Non
 def make_model(cfg: dict, venv, seed: int, tensorboard_log: str | None = None):
     policy = cfg["policy"]
     algo = algo_class(policy)
+    for key in ("privileged_critic", "privileged_actor"):
+        if cfg.get(key) and policy != "MlpPolicy":
+            raise ValueError(f"{key} needs policy 'MlpPolicy', not {policy!r}")
     if cfg.get("privileged_critic"):
-        if policy != "MlpPolicy":
-            raise ValueError(f"privileged_critic needs policy 'MlpPolicy', not {policy!r}")
         from agents.privileged import AsymmetricActorCriticPolicy
 
         policy = AsymmetricActorCriticPolicy

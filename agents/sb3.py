@@ -48,17 +48,23 @@ def _sb3_paths(path: pathlib.Path) -> tuple[pathlib.Path, pathlib.Path | None]:
 POLICY_ENV_KWARGS = ("controller_obs", "step_obs", "decision", "decision_period_s", "gain_ratio")
 
 
-def _policy_env_kwargs(folder: pathlib.Path) -> dict:
+def _run_config(folder: pathlib.Path) -> dict:
+    """The ``config`` a train.py run wrote beside its model (empty without one)."""
     cfg = folder / "config.yml"
     if not cfg.exists():
         return {}
     import yaml
 
     try:
-        env_kwargs = (yaml.safe_load(cfg.read_text()) or {}).get("config", {}).get(
-            "env_kwargs", {}) or {}
+        config = (yaml.safe_load(cfg.read_text()) or {}).get("config", {}) or {}
+        config.get("env_kwargs")
     except (yaml.YAMLError, AttributeError) as e:
         raise PolicyError(f"{cfg}: corrupted run config: {e}") from None
+    return config
+
+
+def _policy_env_kwargs(config: dict) -> dict:
+    env_kwargs = config.get("env_kwargs") or {}
     return {k: env_kwargs[k] for k in POLICY_ENV_KWARGS if k in env_kwargs}
 
 
@@ -78,13 +84,27 @@ def _algo(model_path: pathlib.Path):
 class SB3Policy:
     """A saved PPO model with the observation normalization it was trained with."""
 
-    def __init__(self, path: str) -> None:
+    def __init__(self, path: str, teacher: bool = False) -> None:
         model_path, stats_path = _sb3_paths(pathlib.Path(path))
-        self.env_kwargs = _policy_env_kwargs(model_path.parent)
+        config = _run_config(model_path.parent)
+        self.env_kwargs = _policy_env_kwargs(config)
         from biped_slope_env.env import CONTROLLER_OBS_SIZE, OBS_SIZE, STEP_OBS_SIZE
 
         n_obs = STEP_OBS_SIZE if self.env_kwargs.get("step_obs") else \
             CONTROLLER_OBS_SIZE if self.env_kwargs.get("controller_obs") else OBS_SIZE
+        # a teacher (agents/teacher.py): its actor reads the truth, so only a diagnostic walks it
+        self.env_wrapper = None
+        if bool(config.get("privileged_actor")) != teacher:
+            raise PolicyError(
+                f"{path}: a teacher (privileged_actor): its actor reads the true slope, payload "
+                "and friction, so it never walks the benchmark (a diagnostic: teacher:PATH in "
+                "benchmarks/changing_screen.py)" if not teacher else
+                f"teacher:{path}: not a teacher's run (its config has no privileged_actor)")
+        if teacher:
+            from agents.privileged import PRIVILEGED, PrivilegedObservation
+
+            n_obs += len(PRIVILEGED)
+            self.env_wrapper = PrivilegedObservation
         if not zipfile.is_zipfile(model_path):
             raise PolicyError(f"{model_path}: corrupted or not an SB3 model (not a zip archive)")
         try:
@@ -114,7 +134,7 @@ class SB3Policy:
             if mean.shape != (n_obs,):
                 raise PolicyError(f"{stats_path}: statistics for observations of shape "
                                   f"{mean.shape}, BipedSlope-v0 gives ({n_obs},)")
-        self.name = f"ppo:{model_path.parent.name}/{model_path.stem}"
+        self.name = f"{'teacher' if teacher else 'ppo'}:{model_path.parent.name}/{model_path.stem}"
         self.offset = None  # a residual policy's fixed action (train.py --action-offset)
         off = model_path.parent / "action_offset.json"
         if off.exists():

@@ -12,7 +12,9 @@ from about 6 courses; a lever is therefore screened on a fresh ``train``-role dr
 policy walks the same courses, and the pairs' differences are pooled over pairs, paired within
 pair and cell (``stats.paired_bootstrap_ci``). ``--reuse`` takes an earlier screen's outcomes
 of the same policy files on the same courses (matched by cell and seed), so a screen grows by
-pairs without walking the old ones again. Writes ``episodes.json`` and ``screen.md``.
+pairs without walking the old ones again. Writes ``episodes.json`` and ``screen.md``. A
+diagnostic may be screened here that ``evaluate.py`` refuses: ``teacher:RUN``, a policy whose
+actor reads the true conditions (``agents/teacher.py``).
 """
 
 from __future__ import annotations

@@ -385,6 +385,12 @@ def test_the_fine_tuning_configs_are_ppo_residual_yml_but_for_what_they_say():
     assert anchored["anchor_cost"] == 1.0 and "anchor_cost" not in anchored["hyperparams"]
     assert {**anchored, "anchor_cost": 0.0} == load_config(
         ROOT / "agents" / "ppo_residual_change.yml")
+    teacher = load_config(ROOT / "agents" / "ppo_residual_change_teacher.yml")  # agents/teacher.py
+    assert teacher["privileged_actor"] and not teacher["privileged_critic"]
+    assert {**teacher, "privileged_actor": False} == load_config(
+        ROOT / "agents" / "ppo_residual_change.yml")
+    scratch = load_config(ROOT / "agents" / "ppo_residual_teacher.yml")  # from scratch
+    assert {**scratch, "privileged_actor": False} == base and scratch["privileged_actor"]
 
 
 def test_an_anchor_charges_each_decision_for_leaving_the_parent_policy(

@@ -17,8 +17,11 @@ __all__ = ["run_policy_episode"]
 
 
 def run_policy_episode(policy, spec: EpisodeSpec, normalize_obs=None, record: bool = False,
-                       video: bool = False, env_kwargs: dict | None = None) -> dict[str, Any]:
-    """One episode of ``policy`` (anything with an SB3 ``predict``) on ``spec``; scored."""
+                       video: bool = False, env_kwargs: dict | None = None,
+                       env_wrapper=None) -> dict[str, Any]:
+    """One episode of ``policy`` (anything with an SB3 ``predict``) on ``spec``; scored.
+    ``env_wrapper`` (a Gymnasium wrapper class) wraps the env the policy sees: only a
+    diagnostic's (``agents.teacher``, the truth appended); the benchmark's contenders have none."""
     import gymnasium as gym
 
     from ..env import observation_field
@@ -28,6 +31,8 @@ def run_policy_episode(policy, spec: EpisodeSpec, normalize_obs=None, record: bo
     if video:
         kwargs.update(render_mode="rgb_array", width=480, height=270)
     env = gym.make("BipedSlope-v0", **kwargs)
+    if env_wrapper is not None:
+        env = env_wrapper(env)
     base = env.unwrapped
     obs, info = env.reset(seed=spec.seed, options={"terrain": spec.terrain})
     sim = base.sim
