@@ -297,7 +297,7 @@ def _train(args, argv, run: dict) -> int:
     eval_env = make_vec_env(eval_kwargs, 1, args.seed + 10_000, normalize=None,
                             action_offset=offset, suite=run["eval_suite"],
                             privileged=privileged, residual_cost=cfg["residual_cost"],
-                        anchor=run["anchor"])
+                            anchor=run["anchor"])
     if args.resume:
         model_path, vn_path = run["save"]
         if cfg["normalize"] is not None:

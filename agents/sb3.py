@@ -94,12 +94,14 @@ class SB3Policy:
             CONTROLLER_OBS_SIZE if self.env_kwargs.get("controller_obs") else OBS_SIZE
         # a teacher (agents/teacher.py): its actor reads the truth, so only a diagnostic walks it
         self.env_wrapper = None
-        if bool(config.get("privileged_actor")) != teacher:
-            raise PolicyError(
-                f"{path}: a teacher (privileged_actor): its actor reads the true slope, payload "
-                "and friction, so it never walks the benchmark (a diagnostic: teacher:PATH in "
-                "benchmarks/changing_screen.py)" if not teacher else
-                f"teacher:{path}: not a teacher's run (its config has no privileged_actor)")
+        is_teacher = bool(config.get("privileged_actor"))
+        if is_teacher and not teacher:
+            raise PolicyError(f"{path}: a teacher (privileged_actor): its actor reads the true "
+                              "slope, payload and friction, so it never walks the benchmark (a "
+                              "diagnostic: teacher:PATH in benchmarks/changing_screen.py)")
+        if teacher and not is_teacher:
+            raise PolicyError(f"teacher:{path}: not a teacher's run (its config has no "
+                              "privileged_actor)")
         if teacher:
             from agents.privileged import PRIVILEGED, PrivilegedObservation
 
