@@ -30,7 +30,11 @@ Measured (session 35; ``README``, "Toward goal 4"): two 9k fine-tunes with the t
 their actions by 0.003 and 0.002 action units on the truth's news, and the truth's first-layer
 weights grew to 0.04-0.15 against 1.4 for the other inputs: they had not learned to read it,
 so their screen on 96 fresh changing courses (+3 of 96 per seed over their siblings) bounds
-nothing. A teacher trained from scratch with it (``agents/ppo_residual_teacher.yml``) is next.
+nothing. Trained from scratch as the shipped parents were (``agents/ppo_residual_teacher.yml``,
+30k decisions, seeds 0-1), seed 0 reads the truth (0.058 action units on its news; seed 1's best
+model is its 3k checkpoint, 0.022) and walks 73 of 96 fresh changing courses (generation 918)
+against its sibling ``models/ppo_residual_30k/s0``'s 77: −0.042 [−0.115, +0.031]. Knowing the
+conditions did not buy the changing courses; no sensed observation of them can do better.
 """
 
 from __future__ import annotations
