@@ -57,9 +57,10 @@ def _run_config(folder: pathlib.Path) -> dict:
 
     try:
         config = (yaml.safe_load(cfg.read_text()) or {}).get("config", {}) or {}
-        config.get("env_kwargs")
     except (yaml.YAMLError, AttributeError) as e:
         raise PolicyError(f"{cfg}: corrupted run config: {e}") from None
+    if not isinstance(config, dict):
+        raise PolicyError(f"{cfg}: corrupted run config: its config is not a mapping")
     return config
 
 

@@ -13,7 +13,8 @@ the actor more than the truth, so if the teacher gains nothing, neither would th
   ``widen_parameters`` gives the first layers of the actor and the critic (and Adam's moments
   for them) zero weights on the new inputs, and ``widen_vecnormalize`` appends statistics of
   mean 0 and variance 1 for them (``PRIVILEGED`` is scaled to about unit size), so before the
-  first update the teacher acts as its parent, bit for bit (tested).
+  first update the teacher acts as its parent (its weights bit for bit, its actions to 1e-6;
+  tested).
 - Only a diagnostic walks it: ``teacher:RUN`` in ``benchmarks/changing_screen.py`` (through
   ``agents.policies``, which wraps the episode's env to give it the truth). ``evaluate.py``
   refuses ``teacher:`` specs and ``SB3Policy`` refuses a teacher's run folder: it reads ground
