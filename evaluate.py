@@ -74,6 +74,7 @@ from biped_slope_env.benchmark import (
     write_results,
 )
 from biped_slope_env.benchmark.suites import (
+    STRATIFIED,
     course_reach_m,
     unreached_segments,
     with_conditions,
@@ -82,7 +83,7 @@ from biped_slope_env.benchmark.suites import (
 from biped_slope_env.env import CONDITIONS, check_condition
 from biped_slope_env.fileio import atomic_path
 from biped_slope_env.terrain import parse_terrain
-from biped_slope_env.workers import process_pool
+from biped_slope_env.workers import Interrupted, map_jobs
 
 DEFAULT_STEPS = 10  # the env's course_steps
 
@@ -145,8 +146,10 @@ def build_sets(args) -> list[tuple[str, list[EpisodeSpec]]]:
         if not args.exact:
             specs = [perturbed(spec, rng) for spec in specs]
         sets.append((f"terrain:{text}", specs))
-    if args.steps != DEFAULT_STEPS:
-        sets = [(name, [with_course(s, args.steps) for s in specs]) for name, specs in sets]
+    if args.steps != DEFAULT_STEPS:  # fixed suites keep their own course length
+        sets = [(name, specs if name in STRATIFIED else [with_course(s, args.steps)
+                                                        for s in specs])
+                for name, specs in sets]
     fixed = parse_conditions(args.condition or [])
     if fixed:
         sets = [(name, [with_conditions(s, fixed) for s in specs]) for name, specs in sets]
@@ -166,6 +169,17 @@ def parse_conditions(items: list[str]) -> dict[str, float]:
             raise ValueError(f"--condition {item!r}: {value!r} is not a number") from None
         out[name.strip()] = check_condition(name.strip(), number)
     return out
+
+
+def fixed_suite_warnings(args) -> list[str]:
+    """One line per option that a fixed suite ignores (its episodes are defined by its seeds)."""
+    fixed = [name for name in args.slope_set or [] if name in STRATIFIED]
+    given = [flag for flag, on in (("--episodes", args.episodes is not None),
+                                   ("--seed", args.seed != 0), ("--exact", args.exact),
+                                   ("--steps", args.steps != DEFAULT_STEPS)) if on]
+    return [f"warning: {', '.join(given)} do{'es' if len(given) == 1 else ''} not apply to "
+            f"the fixed suite {name}: it walks its {len(suite(name, 1))} episodes as defined"
+            for name in fixed if given]
 
 
 def course_warnings(args) -> list[str]:
@@ -200,16 +214,12 @@ def main(argv=None) -> int:
     from rich.markup import escape
     from tqdm import tqdm
 
-    from biped_slope_env.controller import COMPILE_NOTE, compiled_on_disk
+    from biped_slope_env.controller import compile_notice
 
     # on a terminal rich fits the table to it; in a log file it would squash it to 80 columns
     console = Console() if sys.stdout.isatty() else Console(width=160)
     try:
         specs = expand_specs(args.policy or ["baseline"])
-        for s in specs:
-            if s.startswith("teacher:"):
-                raise PolicyError(f"{s}: a teacher reads the true conditions, so it is never a "
-                                  "contender (a diagnostic: benchmarks/changing_screen.py)")
         names = [policy_name(s) for s in specs]  # fail fast, before any episode runs
         sets = build_sets(args)
         if args.video:
@@ -217,21 +227,23 @@ def main(argv=None) -> int:
     except (PolicyError, ValueError, RuntimeError) as e:
         print(f"error: {e}", file=sys.stderr)  # one line, unwrapped
         return 2
-    for line in course_warnings(args):
+    for line in course_warnings(args) + fixed_suite_warnings(args):
         print(line, file=sys.stderr)
-    if not compiled_on_disk():
-        print(COMPILE_NOTE, file=sys.stderr)
+    compile_notice()
     jobs = [(p, set_name, i, ep) for p in specs for set_name, eps in sets
             for i, ep in enumerate(eps)]
     first = (specs[0], sets[0][0], 0)
     work = [(p, ep, not args.no_plots and i == 0, args.video and (p, s, i) == first)
             for p, s, i, ep in jobs]
-    if args.workers > 1:
-        with process_pool(args.workers) as ex:
-            records = list(tqdm(ex.map(run_job, work), total=len(work), desc="episodes"))
-    else:
-        records = [run_job(w) for w in tqdm(work, desc="episodes")]
     out = pathlib.Path(args.out)
+    with tqdm(total=len(work), desc="episodes") as bar:
+        try:
+            records = map_jobs(run_job, work, args.workers, progress=bar.update)
+        except Interrupted as e:
+            bar.close()
+            print(f"interrupted: {_save_partial(out, jobs, names, specs, e.done)}",
+                  file=sys.stderr)
+            return 130
     out.mkdir(parents=True, exist_ok=True)
     written, rows, per_episode, recorded = [], [], [], {}
     for (p, set_name, _, _), rec in zip(jobs, records, strict=True):
@@ -261,6 +273,23 @@ def main(argv=None) -> int:
     written = write_results(out, rows, per_episode, argv_used, args.seed, written) + written
     console.print("wrote " + ", ".join(escape(str(p)) for p in written))
     return 0
+
+
+def _save_partial(out: pathlib.Path, jobs, names, specs, done: dict) -> str:
+    """The finished episodes of an interrupted run, to ``episodes.partial.json``; what was
+    done, in one line."""
+    import json
+
+    from biped_slope_env.fileio import atomic_write_text
+
+    if not done:
+        return f"0 of {len(jobs)} episodes done; nothing written"
+    rows = [{"policy": names[specs.index(jobs[i][0])], "slope_set": jobs[i][1],
+             **{k: v for k, v in rec.items() if k not in ("series", "sticks", "frames")}}
+            for i, rec in sorted(done.items())]
+    path = out / "episodes.partial.json"
+    atomic_write_text(path, json.dumps(rows, indent=2))
+    return f"{len(done)} of {len(jobs)} episodes done, written to {path}"
 
 
 def _write_video(path: pathlib.Path, frames, fps: float) -> pathlib.Path:

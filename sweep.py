@@ -1,15 +1,15 @@
 """Seeds and hyperparameter grids of train.py, run as Ray Tune trials.
 
-    python sweep.py --config agents/ppo.yml --seeds 0-4 --timesteps 60000 --out runs/sweep_ppo
-    python sweep.py --config agents/ppo.yml --seeds 0-1 --grid learning_rate=1e-4,3e-4 \\
+    python sweep.py --config agents/configs/ppo_residual.yml --seeds 0-4 --out runs/sweep
+    python sweep.py --config agents/configs/ppo.yml --seeds 0-1 --grid learning_rate=1e-4,3e-4 \\
         --grid gamma=0.95,0.99 --out runs/sweep_grid
     python sweep.py ... --address ray://head:10001      # the same sweep on a Ray cluster
     python sweep.py ... --resume                       # continue an interrupted sweep
 
 Every trial is ``train.py`` itself (``train.main``) with its own run folder
-``<out>/<trial>/`` and its own config file ``<out>/<trial>.yml`` (the base config with the
-trial's hyperparameters), so a trial is exactly what a person would run by hand, and
-``evaluate.py`` and ``agents/learning_curve.py`` read its folder like any other run. Locally,
+``<out>/<trial>/`` and its own config file ``<out>/<trial>.yml`` (inheriting the base config,
+with the trial's hyperparameters), so a trial is exactly what a person would run by hand, and
+``evaluate.py`` and ``agents.training.learning_curve`` read its folder like any other run. Locally,
 Ray runs as many trials side by side as there are CPUs (``--cpus-per-trial`` each, one env per
 trial by default); with ``--address`` the same command uses a cluster (the project must be
 installed on its nodes).
@@ -21,7 +21,7 @@ save (``train.py --resume``), with the step count intact; finished trials are no
 The results gather into ``<out>/sweep.json`` and ``sweep.csv``: one row per trial with its
 seed, its hyperparameters, the steps it trained and its best ``val`` evaluation (success rate
 first, return second; the one its ``best_model.zip`` holds). ``evaluate.py --policy
-sweep:<out>`` evaluates every trial's best model; ``python -m agents.learning_curve
+sweep:<out>`` evaluates every trial's best model; ``python -m agents.training.learning_curve
 --sweep <out>`` plots every trial's curves on one figure.
 """
 
@@ -84,12 +84,12 @@ def trials(seeds: list[int], grid: dict[str, list]) -> list[dict]:
 
 
 def trial_config(base: pathlib.Path, overrides: dict, path: pathlib.Path) -> pathlib.Path:
-    """The base rl-zoo config with ``overrides`` applied to its hyperparameters, checked."""
-    from agents.ppo import load_config
+    """A trial's config: the base config with ``overrides`` (it inherits the base, ``base:``),
+    checked as train.py checks it."""
+    from agents.training.config import load_config
 
-    raw = yaml.safe_load(base.read_text())
-    raw[ENV_ID].update(overrides)
-    atomic_write_text(path, yaml.safe_dump(raw, sort_keys=False))
+    atomic_write_text(path, yaml.safe_dump({"base": str(base), ENV_ID: dict(overrides)},
+                                           sort_keys=False))
     load_config(path)  # the same checks train.py makes: a bad name fails here, in one line
     return path
 
@@ -124,8 +124,8 @@ def trial_row(trial: dict, run: pathlib.Path) -> dict:
     if (run / "summary.json").exists():
         row["timesteps"] = json.loads((run / "summary.json").read_text())["timesteps"]
     else:  # stopped before its summary: the steps its latest checkpoint holds
-        done = [int(m.group(1)) for ck in (run / "checkpoints").glob("ppo_*_steps.zip")
-                if (m := re.fullmatch(r"ppo_(\d+)_steps\.zip", ck.name))]
+        done = [int(m.group(2)) for ck in (run / "checkpoints").glob("*_steps.zip")
+                if (m := re.fullmatch(r"(model|ppo)_(\d+)_steps\.zip", ck.name))]
         row["timesteps"] = max(done, default=0)
     if (run / "evaluations.npz").exists():
         with np.load(run / "evaluations.npz") as d:
@@ -161,7 +161,8 @@ def sweep_runs(path: str | pathlib.Path) -> list[pathlib.Path]:
 def parse_args(argv=None):
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--config", default="agents/ppo.yml", help="base rl-zoo config")
+    ap.add_argument("--config", default="agents/configs/ppo.yml",
+                    help="the base config every trial inherits (default: %(default)s)")
     ap.add_argument("--seeds", default="0-4", help="seeds, e.g. 0-4 or 0,2 (default: %(default)s)")
     ap.add_argument("--grid", action="append", default=[], metavar="NAME=V1,V2",
                     help="a hyperparameter's values (repeatable; the grid is their product)")
@@ -176,7 +177,7 @@ def parse_args(argv=None):
     ap.add_argument("--checkpoint-freq", type=int, default=None,
                     help="train.py's --checkpoint-freq (what an interrupted trial resumes from)")
     ap.add_argument("--n-envs", type=int, default=1, help="envs per trial (default: 1)")
-    ap.add_argument("--action-offset", default=None, metavar="CONSTANT_JSON",
+    ap.add_argument("--action-offset", default=None, metavar="GAINS_JSON",
                     help="train.py's --action-offset: every trial a residual around it")
     ap.add_argument("--cpus-per-trial", type=float, default=1.0)
     ap.add_argument("--address", default=None,

@@ -1,7 +1,10 @@
 """``BipedSlope-v0``: the paper's walking controller with its gains as actions.
 
-The env only composes: terrain and robot model -> plant (MuJoCo) -> sensors -> controller ->
-torques -> plant (``run.Simulation``), and adds actions, observations and rewards.
+The env composes: terrain and robot model -> plant (MuJoCo) -> sensors -> controller -> torques
+-> plant (``run.Simulation``). It adds the actions (residuals on the gains), the observation
+(``observation``), the reward (``rewards``), the task conditions and their mid-course events
+(``conditions``) and the pictures (``rendering``). The reference tables are in the class
+docstring.
 """
 
 from __future__ import annotations
@@ -14,138 +17,46 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from . import observation
+from .conditions import (
+    CONDITIONS,
+    ConditionRanges,
+    PayloadPickup,
+    check_condition,
+    friction_patch,
+    parse_range,
+)
 from .controller.walker import Phase, Walker
+from .observation import (
+    CONTROLLER_OBS_SIZE,
+    CONTROLLER_OBSERVATION_STRUCTURE,
+    OBS_SIZE,
+    OBSERVATION_STRUCTURE,
+    STEP_OBS_SIZE,
+    STEP_OBSERVATION_FIELDS,
+    STEP_OBSERVATION_STRUCTURE,
+    StepSummary,
+    observation_field,
+)
 from .params import DEFAULT_PARAMS, TUNABLE_GAINS, Params
+from .rendering import Renderer, has_display
+from .rewards import DEFAULT_REWARD_WEIGHTS, REWARD_TERMS, reward_terms
+from .rewards import reward_weights as checked_weights
 from .run import Simulation
 from .terrain import MAX_ANGLE_DEG, TRAIN_ANGLE_DEG, Terrain, sample_terrain
 from .terrain import slope_set as _slope_set
 
-__all__ = ["BipedSlopeEnv", "GAIN_NAMES", "OBSERVATION_STRUCTURE", "observation_field",
-           "CONTROLLER_OBSERVATION_STRUCTURE", "OBS_SIZE", "CONTROLLER_OBS_SIZE", "REWARD_TERMS",
-           "CONDITIONS", "check_condition"]
+__all__ = ["BipedSlopeEnv", "GAIN_NAMES", "DECISIONS", "OBSERVATION_STRUCTURE",
+           "CONTROLLER_OBSERVATION_STRUCTURE", "STEP_OBSERVATION_STRUCTURE",
+           "STEP_OBSERVATION_FIELDS", "OBS_SIZE", "CONTROLLER_OBS_SIZE", "STEP_OBS_SIZE",
+           "observation_field", "REWARD_TERMS", "DEFAULT_REWARD_WEIGHTS", "CONDITIONS",
+           "check_condition"]
 
 # the action's entries: residuals on these gains (params.TUNABLE_GAINS, fields of Gains)
 GAIN_NAMES = TUNABLE_GAINS
-
-
-def _layout(fields: tuple[tuple[str, int], ...], start: int = 0) -> dict[str, tuple[int, int]]:
-    """name -> (first index, length) of fields laid end to end from ``start``."""
-    out, i = {}, start
-    for name, n in fields:
-        out[name] = (i, n)
-        i += n
-    return out
-
-
-# the observation, in order: (name, length); the layout below is derived from it, and
-# _observation writes each field by name
-OBSERVATION_FIELDS = (
-    ("joint_angles_rad", 6),  # encoders, physical order L hip, knee, ankle, R hip, knee, ankle
-    ("joint_velocities_rad_s", 6),
-    ("touch", 4),  # 1.0 when on: L toe, L heel, R toe, R heel
-    ("support_leg", 1),  # 0 left, 1 right
-    ("phase", 4),  # one-hot: settle, swing, arc (toe/heel contact), double support
-    ("swing_clock", 1),  # time into the swing / T
-    ("slope_estimate_rad", 1),  # the controller's estimate of the support plane
-    ("tip_error_m", 2),  # swing-tip reference - response (x, y), controller's frame
-    ("cog_error_m", 2),  # COG target - response (x, y)
-    ("torso_error_rad", 1),  # θ3^d - θ3
-    ("foot_error_rad", 1),  # θ6^d - θ6
-    ("gains_log_ratio", len(GAIN_NAMES)),  # log_r(gain / hand-tuned) in force (= last action)
-)
-# name -> (first index, length): the observation layout
-OBSERVATION_STRUCTURE = _layout(OBSERVATION_FIELDS)
-OBS_SIZE = sum(n for _, n in OBSERVATION_FIELDS)
-# with controller_obs=True: what the controller itself knows beyond that, appended
-CONTROLLER_OBSERVATION_FIELDS = (
-    ("step_period_s", 1),  # the controller's own gait period T [s]
-    ("dob_disturbance", 6),  # the DOB's disturbance estimates / torque limits
-)
-CONTROLLER_OBSERVATION_STRUCTURE = _layout(CONTROLLER_OBSERVATION_FIELDS, OBS_SIZE)
-CONTROLLER_OBS_SIZE = OBS_SIZE + sum(n for _, n in CONTROLLER_OBSERVATION_FIELDS)
-# with step_obs=True (needs controller_obs): what the controller learned over its last step
-STEP_OBSERVATION_FIELDS = (
-    ("last_contact", 3),  # one-hot: how the last landing first touched (flat, toe, heel)
-    ("last_arc_blocked", 1),  # 1.0 if its arc was blocked (a straddled ridge)
-    ("last_replaced", 1),  # 1.0 if the foot was lifted and re-placed
-    ("estimate_change_rad", 1),  # the slope estimate's change at the last landing
-    ("step_torso_rms_rad", 1),  # RMS of the torso angle error over the last step
-    ("step_cog_rms_m", 1),  # RMS of the COG error (x and y) over the last step
-    ("step_dob_mean", 6),  # the DOB's estimates / torque limits, averaged over the last step
-    ("course_progress", 1),  # steps landed / course steps
-)
-STEP_OBSERVATION_STRUCTURE = _layout(STEP_OBSERVATION_FIELDS, CONTROLLER_OBS_SIZE)
-STEP_OBS_SIZE = CONTROLLER_OBS_SIZE + sum(n for _, n in STEP_OBSERVATION_FIELDS)
-_OBS_SLICES = {name: slice(i, i + n) for name, (i, n) in
-               (OBSERVATION_STRUCTURE | CONTROLLER_OBSERVATION_STRUCTURE
-                | STEP_OBSERVATION_STRUCTURE).items()}
 # a decision every decision_period_s; one per gait step (at each landing); or at each landing
-# and, on an early contact, at the start of the arc (issue 15's "optionally also at the start of
-# the arc": the first decision period after the walker enters its arc phase)
+# and, on an early contact, at the start of the arc (the first decision period in it)
 DECISIONS = ("period", "step", "arc")
-
-
-def observation_field(obs: np.ndarray, name: str) -> np.ndarray:
-    """One named field of an observation (``OBSERVATION_STRUCTURE`` and the controller's)."""
-    return obs[..., _OBS_SLICES[name]]
-
-REWARD_TERMS = ("progress", "alive", "torso", "cog", "energy", "action_rate", "fall", "success",
-                "stall")
-DEFAULT_REWARD_WEIGHTS = {
-    "progress": 100.0,  # per metre the hip advances along x
-    "alive": 0.05,  # per decision period not fallen
-    "torso": 2.0,  # × (true torso pitch [rad])², per decision
-    "cog": 0.02,  # × |COG error| / 1 cm, per decision (the controller's own error; linear so
-    #              that a large error on a steep slope does not swamp every other term)
-    "energy": 0.01,  # per joule of positive and negative mechanical work Σ|τ q̇| dt
-    "action_rate": 0.05,  # × |a - a_prev|²
-    "fall": 20.0,  # once, on a fall
-    "success": 0.0,  # once, when the course is completed
-    "stall": 0.0,  # once, when the time limit ends the episode (a stall is a failure too)
-}
-
-# task conditions: name -> (allowed low, allowed high, the paper's default)
-CONDITIONS = {
-    "step_period_s": (0.8, 5.0, 3.0),
-    "payload_kg": (0.0, 10.0, 0.0),
-    "payload_add_kg": (0.0, 10.0, 0.0),  # added to the plant's payload mid-course ...
-    "payload_add_step": (0.0, 100.0, 0.0),  # ... once this many steps have landed (0: never)
-    "friction": (0.2, 2.0, 1.0),
-    "patch_friction": (0.0, 2.0, 0.0),  # a stretch of ground with this friction (0: none) ...
-    "patch_start_m": (0.0, 30.0, 0.0),  # ... from here (>= terrain.MIN_START_M) ...
-    "patch_length_m": (0.0, 5.0, 0.0),  # ... this long, horizontally (0: none)
-    "model_mass_scale": (0.5, 1.5, 1.0),
-    "encoder_noise_rad": (0.0, 0.01, 0.0),
-    "touch_noise_n": (0.0, 20.0, 0.0),
-    "dob_inertia_scale": (0.25, 2.0, 1.0),
-}
-
-
-def _condition(name: str, value) -> tuple[float, float]:
-    return _range(name, value, *CONDITIONS[name][:2])
-
-
-def check_condition(name: str, value) -> float:
-    """A task condition fixed to one number, checked as ``make`` checks it (``ValueError``)."""
-    if name not in CONDITIONS:
-        raise ValueError(f"unknown condition {name!r}: one of {', '.join(CONDITIONS)}")
-    return _condition(name, value)[0]
-
-
-def _range(name: str, value, lo: float, hi: float) -> tuple[float, float]:
-    """A number or a (low, high) range within [lo, hi], as a pair."""
-    if isinstance(value, (int, float)):
-        pair = (float(value), float(value))
-    else:
-        try:
-            pair = tuple(float(v) for v in value)
-        except (TypeError, ValueError):
-            pair = ()
-        if len(pair) != 2 or pair[0] > pair[1]:
-            raise ValueError(f"{name} = {value!r}: give a number or a (low, high) range")
-    if not all(math.isfinite(v) and lo <= v <= hi for v in pair):
-        raise ValueError(f"{name} = {value!r}: must lie within [{lo}, {hi}]")
-    return pair
 
 
 class BipedSlopeEnv(gym.Env):
@@ -267,10 +178,8 @@ class BipedSlopeEnv(gym.Env):
     | width, height | 640, 360 | rendered frame size |
 
     ## Version history
-    - v0: first release (``controller_obs``, ``train_angle_deg``, the step decisions and
-      observations, the mid-course payload and the friction patch added later; their defaults
-      leave the observation layout, the distribution and the physics as they were: torque
-      traces bit-identical).
+    - v0: the environment as documented here. Every option defaults to the paper's setting
+      (a decision every 0.1 s, 35 observations, T = 3 s, no payload, friction 1).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}  # per instance: below
@@ -304,8 +213,10 @@ class BipedSlopeEnv(gym.Env):
             raise ValueError(f"decision_period_s = {decision_period_s!r}: must be in [{dt}, 5] s")
         self.n_ticks = max(1, int(round(decision_period_s / dt)))
         self.decision_period_s = self.n_ticks * dt
-        # one frame per decision: a video plays in real time
-        self.metadata = {**type(self).metadata, "render_fps": 1.0 / self.decision_period_s}
+        # one frame per decision: a video plays in real time; "human" only where a window opens
+        modes = ["human", "rgb_array"] if has_display() else ["rgb_array"]
+        self.metadata = {**type(self).metadata, "render_modes": modes,
+                         "render_fps": 1.0 / self.decision_period_s}
         if not (isinstance(gain_ratio, (int, float)) and 1.0 < gain_ratio <= 100.0):
             raise ValueError(f"gain_ratio = {gain_ratio!r}: must be in (1, 100]")
         self.gain_ratio = float(gain_ratio)
@@ -316,42 +227,32 @@ class BipedSlopeEnv(gym.Env):
                                              and time_limit_s > 0):
             raise ValueError(f"time_limit_s = {time_limit_s!r}: must be > 0 s or None")
         self.time_limit_s = time_limit_s
-        self.train_angle_deg = _range("train_angle_deg", train_angle_deg, -MAX_ANGLE_DEG,
-                                      MAX_ANGLE_DEG)
+        self.train_angle_deg = parse_range("train_angle_deg", train_angle_deg, -MAX_ANGLE_DEG,
+                                           MAX_ANGLE_DEG)
         self.slope_set_name = slope_set
         # "val" (model selection) follows the training range; "test" stays the benchmark's
         angles = self.train_angle_deg if slope_set == "val" else TRAIN_ANGLE_DEG
         self._terrains = None if slope_set == "train" else _slope_set(slope_set, angle_deg=angles)
-        self.conditions = {
-            "step_period_s": _condition("step_period_s", step_period_s),
-            "payload_kg": _condition("payload_kg", payload_kg),
-            "friction": _condition("friction", friction),
-            "model_mass_scale": _condition("model_mass_scale", model_mass_scale),
-            "encoder_noise_rad": _condition("encoder_noise_rad", encoder_noise_rad),
-            "touch_noise_n": _condition("touch_noise_n", touch_noise_n),
-            "dob_inertia_scale": _condition("dob_inertia_scale", dob_inertia_scale),
-            "payload_add_kg": _condition("payload_add_kg", payload_add_kg),
-            "payload_add_step": _condition("payload_add_step", payload_add_step),
-            "patch_friction": _condition("patch_friction", patch_friction),
-            "patch_start_m": _condition("patch_start_m", patch_start_m),
-            "patch_length_m": _condition("patch_length_m", patch_length_m),
-        }
-        self.reward_weights = dict(DEFAULT_REWARD_WEIGHTS)
-        for k, v in (reward_weights or {}).items():
-            if k not in DEFAULT_REWARD_WEIGHTS:
-                raise ValueError(f"reward_weights: unknown term {k!r}; terms are {REWARD_TERMS}")
-            if not (isinstance(v, (int, float)) and math.isfinite(v)):
-                raise ValueError(f"reward_weights[{k!r}] = {v!r}: must be a finite number")
-            self.reward_weights[k] = float(v)
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+        self._ranges = ConditionRanges(
+            step_period_s=step_period_s, payload_kg=payload_kg, friction=friction,
+            model_mass_scale=model_mass_scale, encoder_noise_rad=encoder_noise_rad,
+            touch_noise_n=touch_noise_n, dob_inertia_scale=dob_inertia_scale,
+            payload_add_kg=payload_add_kg, payload_add_step=payload_add_step,
+            patch_friction=patch_friction, patch_start_m=patch_start_m,
+            patch_length_m=patch_length_m)
+        self.conditions = self._ranges.ranges
+        self.reward_weights = checked_weights(reward_weights)
+        if render_mode is not None and render_mode not in type(self).metadata["render_modes"]:
             raise ValueError(f"render_mode = {render_mode!r}: one of "
-                             f"{self.metadata['render_modes']} or None")
+                             f"{type(self).metadata['render_modes']} or None")
+        if render_mode == "human" and not has_display():
+            raise ValueError("render_mode='human' needs a display; headless, use "
+                             "render_mode='rgb_array' with MUJOCO_GL=egl")
         self.render_mode = render_mode
         if not (isinstance(width, int) and isinstance(height, int) and 16 <= width <= 4096
                 and 16 <= height <= 4096):
             raise ValueError(f"width, height = {width!r}, {height!r}: integers in [16, 4096]")
         self.width, self.height = width, height
-
         if not isinstance(controller_obs, bool):
             raise ValueError(f"controller_obs = {controller_obs!r}: must be True or False")
         self.controller_obs = controller_obs
@@ -364,22 +265,18 @@ class BipedSlopeEnv(gym.Env):
         if not isinstance(terminate_on_success, bool):
             raise ValueError(f"terminate_on_success = {terminate_on_success!r}: True or False")
         self.terminate_on_success = terminate_on_success
-        n_obs = STEP_OBS_SIZE if step_obs else CONTROLLER_OBS_SIZE if controller_obs else OBS_SIZE
+        n_obs = observation.observation_size(controller_obs, step_obs)
         self.action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
         self.observation_space = spaces.Box(-np.inf, np.inf, (n_obs,), np.float32)
         self._hand = np.array([getattr(params.gains, n) for n in GAIN_NAMES])
         self.sim = Simulation(params)
-        self._renderer = None
-        self._viewer = None
+        self._pictures = None if render_mode is None else Renderer(render_mode, width, height)
         self._episode: dict[str, Any] = {}
         self._action = np.zeros(6)
         self._obs = np.zeros(n_obs, dtype=np.float32)
+        self._summary: StepSummary | None = None
 
     # --- episode set-up -------------------------------------------------------------------
-    def _draw(self, name: str) -> float:
-        lo, hi = self.conditions[name]
-        return lo if lo == hi else float(self.np_random.uniform(lo, hi))
-
     def _pick_terrain(self, options: dict | None) -> Terrain:
         if options and options.get("terrain") is not None:
             t = options["terrain"]
@@ -393,33 +290,24 @@ class BipedSlopeEnv(gym.Env):
         if options is not None and not isinstance(options, dict):
             raise ValueError("options must be a dict, e.g. {'terrain': [(0.22, 7.18)]}")
         terrain = self._pick_terrain(options)
-        cond = {name: self._draw(name) for name in self.conditions}
-        for name, value in ((options or {}).get("conditions") or {}).items():
-            cond[name] = check_condition(name, value)  # this episode's, fixed by the caller
-        cond["payload_add_step"] = float(round(cond["payload_add_step"]))
+        # this episode's conditions: drawn, then any the caller fixes
+        cond = self._ranges.draw(self.np_random, (options or {}).get("conditions"))
         params = replace(self.params, gait=replace(self.params.gait, T_s=cond["step_period_s"]))
         sim = self.sim
         sim.params = params
         sim.walker = Walker(params, model_mass_scale=cond["model_mass_scale"],
                             dob_inertia_scale=cond["dob_inertia_scale"])
         sim.plant.set_payload(cond["payload_kg"])
-        patch = None
-        if cond["patch_friction"] > 0 and cond["patch_length_m"] > 0:
-            x0 = cond["patch_start_m"]
-            patch = (x0, x0 + cond["patch_length_m"], cond["patch_friction"])
-        sim.plant.set_friction(cond["friction"], patch)
+        sim.plant.set_friction(cond["friction"], friction_patch(cond))
         sim.set_sensor_noise(np.random.default_rng(self.np_random.integers(2**63)),
                              cond["encoder_noise_rad"], cond["touch_noise_n"])
         sim.reset(terrain)
-        g = params.gait
-        limit = self.time_limit_s or g.course_time_limit_s(self.course_steps)
+        limit = self.time_limit_s or params.gait.course_time_limit_s(self.course_steps)
         self._action[:] = 0.0
         self._episode = dict(terrain=terrain, conditions=cond, time_limit_s=limit,
                              hip_x0=sim.plant.hip_x_m(), energy_j=0.0, clipped=0,
-                             steps=0, payload_added=False)
-        self._step_acc = np.zeros(9)  # over the current step: n, Σ torso², Σ |COG|², Σ dob (6)
-        self._last_step = np.zeros(9)  # the same, over the last completed step
-        self._alpha_prev = self._alpha_change = 0.0
+                             pickup=PayloadPickup(cond))
+        self._summary = StepSummary() if self.step_obs else None
         self._apply_gains(self._action)
         return self._observation(), self._info({t: 0.0 for t in REWARD_TERMS})
 
@@ -445,6 +333,14 @@ class BipedSlopeEnv(gym.Env):
         w.set_gains(replace(w.params.gains, **dict(zip(GAIN_NAMES, k, strict=True))))
         self._gains = k
 
+    def _decision_over(self, landed0: int, in_arc0: bool) -> bool:
+        """Whether this decision's gains have held long enough (``decision``)."""
+        sim = self.sim
+        return (self.decision == "period" or len(sim.walker.records) > landed0
+                or sim.plant.data.time >= self._episode["time_limit_s"]
+                or (self.decision == "arc" and not in_arc0
+                    and sim.walker.phase == Phase.ARC))
+
     def step(self, action):
         if not self._episode:
             raise RuntimeError("call reset() before step()")
@@ -453,55 +349,45 @@ class BipedSlopeEnv(gym.Env):
         self._action[:] = a
         self._apply_gains(a)
         sim, ep = self.sim, self._episode
-        plant = sim.plant
+        plant, walker = sim.plant, sim.walker
         hip_x = plant.hip_x_m()
-        work0 = sim.walker.dob.work
-        landed0 = len(sim.walker.records)
-        in_arc0 = sim.walker.phase == Phase.ARC
+        work0 = walker.mechanical_work_j
+        landed0 = len(walker.records)
+        in_arc0 = walker.phase == Phase.ARC
         chunks, torso_sq, cog_sum = 0, 0.0, 0.0
         while True:  # one decision period, or (decision="step"/"arc") until the next event
             fallen = sim.run(self.n_ticks)
-            self._payload_change()
+            ep["pickup"].update(plant, len(walker.records))
             if fallen:
                 break
             chunks += 1
-            e = sim.walker.tracking_errors()
+            e = walker.tracking_errors()
             pitch = plant.torso_pitch_rad()
             torso_sq += pitch * pitch
             cog_sum += math.hypot(e[2], e[3])
-            if self.step_obs:
-                self._accumulate_step(e)
-            if (self.decision == "period" or len(sim.walker.records) > landed0
-                    or plant.data.time >= ep["time_limit_s"]
-                    or (self.decision == "arc" and not in_arc0
-                        and sim.walker.phase == Phase.ARC)):
+            if self._summary is not None:
+                self._summary.add(walker, e)
+            if self._decision_over(landed0, in_arc0):
                 break
-        energy = sim.walker.dob.work - work0
+        energy = walker.mechanical_work_j - work0
         ep["energy_j"] += energy
         unstable = fallen and sim.fall_reason == "simulation unstable"
         if unstable:  # keep everything finite: the state is garbage, do not read it further
             plant.reset()
-        w = self.reward_weights
         if fallen:  # the state where the fall was seen
-            ex, ey = self._cog_err()
+            e = walker.tracking_errors()
             pitch = plant.torso_pitch_rad()
-            torso_sq, cog_m = pitch * pitch, math.hypot(ex, ey)
+            torso_sq, cog_m = pitch * pitch, math.hypot(e[2], e[3])
         else:  # the means over the decision's periods (one period: its end state)
             torso_sq, cog_m = torso_sq / chunks, cog_sum / chunks
-        steps = len(sim.walker.records)
+        steps = len(walker.records)
         done = not fallen and steps >= self.course_steps
         stalled = not fallen and not done and plant.data.time >= ep["time_limit_s"]
-        terms = {
-            "progress": w["progress"] * (plant.hip_x_m() - hip_x) * (not unstable),
-            "alive": w["alive"] * (not fallen),
-            "torso": -w["torso"] * torso_sq,
-            "cog": -w["cog"] * cog_m / 0.01,
-            "energy": -w["energy"] * energy,
-            "action_rate": -w["action_rate"] * float(np.sum((a - a_prev) ** 2)),
-            "fall": -w["fall"] * fallen,
-            "success": w["success"] * done,
-            "stall": -w["stall"] * stalled,
-        }
+        terms = reward_terms(self.reward_weights,
+                             advance_m=(plant.hip_x_m() - hip_x) * (not unstable),
+                             fallen=fallen, torso_sq=torso_sq, cog_m=cog_m, energy_j=energy,
+                             action_change_sq=float(np.sum((a - a_prev) ** 2)), done=done,
+                             stalled=stalled)
         reward = float(sum(terms.values()))
         terminated = fallen or (done and self.terminate_on_success)
         truncated = not terminated and (done or stalled)
@@ -513,77 +399,10 @@ class BipedSlopeEnv(gym.Env):
             self.render()
         return obs, reward, terminated, truncated, info
 
-    def _accumulate_step(self, e) -> None:
-        """Sums over the current step for ``step_obs`` (``e``: the walker's tracking errors
-        now); at a landing they become the last step's, and the estimate's change is kept."""
-        w = self.sim.walker
-        acc = self._step_acc
-        acc[0] += 1.0
-        acc[1] += e[4] * e[4]
-        acc[2] += e[2] * e[2] + e[3] * e[3]
-        acc[3:9] += w.dob.tau_hat / w.dob.limits
-        if len(w.records) > self._episode["steps"]:
-            self._episode["steps"] = len(w.records)
-            self._last_step[:] = acc
-            acc[:] = 0.0
-            self._alpha_change = w.alpha - self._alpha_prev
-            self._alpha_prev = w.alpha
-
-    def _payload_change(self) -> None:
-        """A load picked up mid-course: the plant's payload grows (the controller is not told)."""
-        ep, cond = self._episode, self._episode["conditions"]
-        at = cond["payload_add_step"]
-        if (not ep["payload_added"] and cond["payload_add_kg"] > 0 and at >= 1
-                and len(self.sim.walker.records) >= at):
-            self.sim.plant.set_payload(cond["payload_kg"] + cond["payload_add_kg"])
-            ep["payload_added"] = True
-
     # --- observation and info ------------------------------------------------------------------
-    def _cog_err(self) -> tuple[float, float]:
-        e = self.sim.walker.tracking_errors()
-        return e[2], e[3]
-
     def _observation(self) -> np.ndarray:
-        sim = self.sim
-        w, p = sim.walker, sim.plant
-        o, f = self._obs, _OBS_SLICES
-        q, qd, touch = (p.q, p.qd, p.touch) if sim._rng is None else (
-            sim._q_noisy, sim._qd_noisy, sim._touch_noisy)
-        o[f["joint_angles_rad"]] = q
-        o[f["joint_velocities_rad_s"]] = qd
-        o[f["touch"]] = touch > w.touch_threshold
-        o[f["support_leg"]] = w.support
-        phase = o[f["phase"]]
-        phase[:] = 0.0
-        phase[int(w.phase)] = 1.0
-        o[f["swing_clock"]] = w.swing_clock
-        o[f["slope_estimate_rad"]] = w.alpha
-        e = w.tracking_errors()
-        o[f["tip_error_m"]] = e[0:2]
-        o[f["cog_error_m"]] = e[2:4]
-        o[f["torso_error_rad"]] = e[4]
-        o[f["foot_error_rad"]] = e[5]
-        o[f["gains_log_ratio"]] = self._action
-        if self.controller_obs:
-            o[f["step_period_s"]] = w.params.gait.T_s
-            o[f["dob_disturbance"]] = w.dob.tau_hat / w.dob.limits
-        if self.step_obs:
-            last, n = self._last_step, max(self._last_step[0], 1.0)
-            rec = w.records[-1] if w.records else None
-            contact = o[f["last_contact"]]
-            contact[:] = 0.0
-            if rec is not None:
-                contact[("flat", "toe", "heel").index(rec.first_contact)] = 1.0
-            o[f["last_arc_blocked"]] = float(rec.arc_blocked) if rec else 0.0
-            o[f["last_replaced"]] = float(rec.replaced) if rec else 0.0
-            o[f["estimate_change_rad"]] = self._alpha_change
-            o[f["step_torso_rms_rad"]] = math.sqrt(last[1] / n)
-            o[f["step_cog_rms_m"]] = math.sqrt(last[2] / n)
-            o[f["step_dob_mean"]] = last[3:9] / n
-            o[f["course_progress"]] = len(w.records) / self.course_steps
-        if not np.all(np.isfinite(o)):
-            np.nan_to_num(o, copy=False, nan=0.0, posinf=0.0, neginf=0.0)
-        return o.copy()
+        return observation.write(self._obs, self.sim, self._action, self.controller_obs,
+                                 self._summary, self.course_steps)
 
     def _info(self, terms: dict) -> dict:
         sim, ep = self.sim, self._episode
@@ -611,65 +430,11 @@ class BipedSlopeEnv(gym.Env):
 
     # --- rendering ------------------------------------------------------------------------------
     def render(self):
-        if self.render_mode is None:
+        if self._pictures is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode to make()")
             return None
-        import mujoco
-
-        p = self.sim.plant
-        if self.render_mode == "human":
-            if self._viewer is None:
-                import os
-
-                import mujoco.viewer
-
-                if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
-                    raise RuntimeError("render_mode='human' needs a display; headless, use "
-                                       "render_mode='rgb_array' with MUJOCO_GL=egl")
-
-                self._viewer = mujoco.viewer.launch_passive(p.model, p.data)
-            self._follow(self._viewer.cam)
-            self._viewer.sync()
-            return None
-        if self._renderer is None:
-            self._renderer = _offscreen_renderer(p.model, self.height, self.width)
-            self._cam = mujoco.MjvCamera()
-            self._cam.type = mujoco.mjtCamera.mjCAMERA_FREE
-        self._follow(self._cam)
-        self._renderer.update_scene(p.data, self._cam)
-        return self._renderer.render()
-
-    def _follow(self, cam) -> None:
-        """A side camera that follows the hip, the slope ahead in view."""
-        qp = self.sim.plant.data.qpos
-        cam.lookat[:] = (qp[0] + 0.25, 0.0, self.sim.plant.terrain.height(qp[0] + 0.25) + 0.2)
-        cam.distance = 1.6
-        cam.azimuth = 90.0
-        cam.elevation = -8.0
+        return self._pictures.render(self.sim.plant)
 
     def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
-        if self._viewer is not None:
-            self._viewer.close()
-            self._viewer = None
-
-
-def _offscreen_renderer(model, height: int, width: int):
-    """``mujoco.Renderer``, or a RuntimeError that says what to set when there is no OpenGL."""
-    import os
-    import warnings
-
-    import mujoco
-
-    try:
-        with warnings.catch_warnings():  # GLFW's own warnings say the same, less usefully
-            warnings.simplefilter("ignore")
-            return mujoco.Renderer(model, height, width)
-    except mujoco.FatalError as e:
-        gl = os.environ.get("MUJOCO_GL")
-        raise RuntimeError(
-            f"render_mode='rgb_array' could not create an OpenGL context (MUJOCO_GL="
-            f"{gl if gl else 'unset'}): on a machine without a display, set MUJOCO_GL=egl "
-            f"(or MUJOCO_GL=osmesa) before Python starts; MuJoCo said: {e}") from None
+        if self._pictures is not None:
+            self._pictures.close()

@@ -137,6 +137,13 @@ class Simulation:
                 return True
         return False
 
+    def sensor_readings(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Encoders, joint velocities and touch forces as the controller last read them."""
+        if self._rng is None:
+            p = self.plant
+            return p.q, p.qd, p.touch
+        return self._q_noisy, self._qd_noisy, self._touch_noisy
+
     def _noisy_sensors(self):
         p, rng = self.plant, self._rng
         e = self._enc_noise

@@ -10,7 +10,7 @@ import pytest
 import biped_slope_env  # noqa: F401  (registers BipedSlope-v0)
 import train
 from agents.policies import run_job
-from agents.schedule import SchedulePolicy, write_schedule
+from agents.policies.schedule import SchedulePolicy, write_schedule
 from biped_slope_env.benchmark import EpisodeSpec
 from biped_slope_env.benchmark.stratified import (
     CHANGE,
@@ -44,7 +44,7 @@ def test_selection_on_val_and_val_changing_walks_a_spread_subset_of_each():
                                            "--eval-episodes", "43", "--out", "/nonexistent/x"]))
     walked = [_key(s) for s in run["eval_suite"]]
     val, changing = stratified_suite("val"), stratified_suite("val_changing")
-    assert run["eval_episodes"] == len(set(walked)) == 86
+    assert len(run["eval_suite"]) == len(set(walked)) == 86
     assert walked[:43] == [_key(s) for s in train.eval_subset(val, 43)]  # val's usual subset
     from_changing = run["eval_suite"][43:]
     assert {_key(s) for s in from_changing} <= {_key(s) for s in changing}
@@ -185,8 +185,8 @@ def test_schedule_runs_through_the_same_path_as_every_other_policy(tmp_path):
 
 
 def test_the_rule_schedule_is_the_one_line_rule():
-    rule = SchedulePolicy.load("models/schedules/rule_T2.json")
-    constant = json.loads(open("models/constant.json").read())["action"]
+    rule = SchedulePolicy.load("models/contenders/rule_T2.json")
+    constant = json.loads(open("models/contenders/constant.json").read())["action"]
     np.testing.assert_allclose(rule.action_at([1.2]), constant, atol=1e-6)
     np.testing.assert_allclose(rule.action_at([1.99]), constant, atol=1e-6)
     np.testing.assert_allclose(rule.action_at([2.5]), 0.0)
@@ -232,8 +232,8 @@ def test_training_draws_every_kind_of_cell_but_never_a_selection_or_heldout_epis
 
 
 def test_training_can_draw_the_fast_gaits_more_often_without_changing_the_default_draws():
-    """``t_band_weights`` sets the odds of the static cells' T band (``agents/ppo_fast.yml``);
-    without it the draws are the random numbers they always were, and bad weights are a
+    """``t_band_weights`` sets the odds of the static cells' T band (an ``env_wrapper``
+    argument); without it the draws are the random numbers they always were, and bad weights are a
     one-line error."""
     import collections
 
@@ -275,6 +275,6 @@ def test_the_shipped_policy_walks_where_the_best_fixed_gains_fall():
     spec = next(s for s in stratified_suite("val") if s.seed == 1138075508)
     assert spec.cell == "ridge|T2.3-3.0|2.5-5kg"
     ppo = run_job(("models/ppo", spec, False, False))
-    best = run_job(("constant:models/constant_strat.json", spec, False, False))
+    best = run_job(("constant:models/contenders/constant_strat.json", spec, False, False))
     assert ppo["success"] and ppo["steps"] == 14
     assert not best["success"] and best["steps"] == 7

@@ -23,7 +23,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
 def _tiny_config(path: pathlib.Path) -> pathlib.Path:
-    raw = yaml.safe_load((ROOT / "agents" / "ppo.yml").read_text())
+    raw = yaml.safe_load((ROOT / "agents" / "configs" / "ppo.yml").read_text())
     raw["BipedSlope-v0"].update(n_envs=1, n_steps=64, batch_size=32, n_epochs=1,
                                 env_kwargs={"slope_set": "train"})
     path.write_text(yaml.safe_dump(raw))
@@ -33,11 +33,11 @@ def _tiny_config(path: pathlib.Path) -> pathlib.Path:
 # --- bad input: one line on stderr, exit code 2, no run folder --------------------------------
 @pytest.mark.parametrize("extra, words", [
     (["--config", "agents/nope.yml"], "no such config file"),
-    (["--eval-set", "valx"], "unknown slope set 'valx'"),
+    (["--eval-set", "valx"], "model selection walks val or val_changing"),
     (["--eval-set", "heldout"], "never walked in training"),
-    (["--eval-set", "val", "--eval-set", "train"], "only the fixed selection suites"),
-    (["--eval-set", "val", "--eval-set", "val"], "names a suite twice"),
-    (["--action-offset", "models/nope.json"], "no such constant-gains file"),
+    (["--eval-set", "val", "--eval-set", "train"], "model selection walks"),
+    (["--eval-set", "val", "--eval-set", "val"], "name a suite twice"),
+    (["--action-offset", "models/nope.json"], "no such gains file"),
 ])
 def test_train_bad_input_is_one_line_and_leaves_no_folder(tmp_path, capsys, extra, words):
     out = tmp_path / "run"
@@ -48,7 +48,7 @@ def test_train_bad_input_is_one_line_and_leaves_no_folder(tmp_path, capsys, extr
 
 
 def test_train_unknown_hyperparameter_is_one_line(tmp_path, capsys):
-    raw = yaml.safe_load((ROOT / "agents" / "ppo.yml").read_text())
+    raw = yaml.safe_load((ROOT / "agents" / "configs" / "ppo.yml").read_text())
     raw["BipedSlope-v0"]["n_stepz"] = 64
     cfg = tmp_path / "typo.yml"
     cfg.write_text(yaml.safe_dump(raw))
@@ -82,7 +82,7 @@ def test_pools_and_vector_envs_never_fork():
     assert START_METHOD in ("forkserver", "spawn")
     with process_pool(1) as ex:
         assert ex._mp_context.get_start_method() == START_METHOD
-    from agents.ppo import make_vec_env
+    from agents.training.envs import make_vec_env
 
     venv = make_vec_env({"slope_set": "flat"}, 2, seed=0)
     try:

@@ -8,7 +8,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import biped_slope_env  # noqa: F401  (registers BipedSlope-v0)
-from agents.ppo import load_config
+from agents.training.config import load_config
 from biped_slope_env.env import (
     CONTROLLER_OBSERVATION_STRUCTURE,
     OBS_SIZE,
@@ -44,10 +44,12 @@ def test_registration_both_ways():
 
 
 def test_gymnasium_and_sb3_checkers_pass():
+    """Both checkers, as the README runs them: Gymnasium's with its render check too (headless,
+    the env offers only the render modes this machine can draw: rgb_array with EGL)."""
     from stable_baselines3.common.env_checker import check_env as sb3_check
 
     with pytest.warns(UserWarning, match="infinity") as record:
-        check_env(gym.make("BipedSlope-v0").unwrapped, skip_render_check=True)
+        check_env(gym.make("BipedSlope-v0").unwrapped)
     assert all("infinity" in str(w.message) for w in record)
     sb3_check(gym.make("BipedSlope-v0").unwrapped, warn=True)
 
@@ -167,7 +169,7 @@ def test_rendered_frame_shows_robot_and_ground():
     # which geoms are in view: robot bodies and the ground
     seg = mujoco.Renderer(env.sim.plant.model, 240, 320)
     seg.enable_segmentation_rendering()
-    seg.update_scene(env.sim.plant.data, env._cam)
+    seg.update_scene(env.sim.plant.data, env._pictures._cam)
     ids = set(np.unique(seg.render()[..., 0]))
     m = env.sim.plant.model
     robot = {g for g in range(m.ngeom) if m.body_rootid[m.geom_bodyid[g]] == m.body("torso").id}
@@ -236,9 +238,10 @@ def test_train_angle_deg_widens_the_random_terrains_and_val_but_not_test():
     assert [t.segments for t in test._terrains] == [t.segments for t in slope_set("test")]
 
 
-@pytest.mark.parametrize("config", sorted((ROOT / "agents").glob("*.yml")), ids=lambda p: p.name)
+@pytest.mark.parametrize("config", sorted((ROOT / "agents" / "configs").glob("*.yml")),
+                         ids=lambda p: p.name)
 def test_every_shipped_config_makes_a_working_env(config):
-    """Each agents/*.yml loads and its env_kwargs make an env that steps."""
+    """Each agents/configs/*.yml loads and its env_kwargs make an env that steps."""
     cfg = load_config(config)
     env = gym.make("BipedSlope-v0", **cfg["env_kwargs"])
     obs, _ = env.reset(seed=0)

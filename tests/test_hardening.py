@@ -157,8 +157,12 @@ def test_same_seed_and_actions_identical_across_processes():
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
-def test_interrupted_training_saves_and_resumes_with_step_count(tmp_path, sig):
-    raw = yaml.safe_load((ROOT / "agents" / "ppo.yml").read_text())
+def test_interrupted_training_saves_and_resumes_to_the_total(tmp_path, sig):
+    """Ctrl-C or SIGTERM saves and exits 130, even when the process inherited SIGINT ignored
+    (nohup, some CI); --resume --timesteps N then trains to N in total: PPO continues from its
+    last whole rollout (the steps of a rollout cut short were never learned from). The child
+    is killed whatever happens here."""
+    raw = yaml.safe_load((ROOT / "agents" / "configs" / "ppo.yml").read_text())
     raw["BipedSlope-v0"].update(n_envs=1, n_steps=64, batch_size=32, n_epochs=1,
                                 env_kwargs={"slope_set": "train"})
     cfg = tmp_path / "cfg.yml"
@@ -167,22 +171,49 @@ def test_interrupted_training_saves_and_resumes_with_step_count(tmp_path, sig):
     cmd = [sys.executable, "train.py", "--timesteps", "100000", "--n-envs", "1", "--out",
            str(out), "--config", str(cfg), "--checkpoint-freq", "64", "--eval-freq", "100000",
            "--no-progress"]
-    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-    deadline = time.time() + 300
-    while not list((out / "checkpoints").glob("ppo_128_steps.zip")) and time.time() < deadline:
-        time.sleep(0.5)
-    assert proc.poll() is None, proc.stdout.read().decode()[-2000:]
-    os.kill(proc.pid, sig)
-    output, _ = proc.communicate(timeout=120)
-    assert proc.returncode == 130, output.decode()[-2000:]
-    summary = json.loads((out / "summary.json").read_text())
-    assert summary["interrupted"] and summary["timesteps"] >= 128
-    assert (out / "model.zip").exists() and (out / "vecnormalize.pkl").exists()
-    assert not list(out.glob(".*tmp*"))  # no half-written files left behind
-    done = summary["timesteps"]
-    target = done + 128
-    res = subprocess.run([*cmd[:3], str(target), *cmd[4:], "--resume"], cwd=ROOT,
-                         capture_output=True, text=True, timeout=600)
-    assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
-    assert f"at {done} steps" in res.stdout
-    assert json.loads((out / "summary.json").read_text())["timesteps"] >= target
+    ignore_sigint = lambda: signal.signal(signal.SIGINT, signal.SIG_IGN)  # noqa: E731
+    procs = []
+    try:
+        proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                preexec_fn=ignore_sigint, start_new_session=True)
+        procs.append(proc)
+        deadline = time.time() + 300
+        while not (out / "checkpoints" / "model_128_steps.zip").exists() \
+                and time.time() < deadline and proc.poll() is None:
+            time.sleep(0.2)
+        time.sleep(0.3)  # into the next rollout, so that it is cut short
+        assert proc.poll() is None, proc.stdout.read().decode()[-2000:]
+        os.kill(proc.pid, sig)
+        output, _ = proc.communicate(timeout=120)
+        assert proc.returncode == 130, output.decode()[-2000:]
+        summary = json.loads((out / "summary.json").read_text())
+        assert summary["interrupted"] and summary["timesteps"] >= 128
+        assert (out / "model.zip").exists() and (out / "vecnormalize.pkl").exists()
+        assert not list(out.glob(".*tmp*"))  # no half-written files left behind
+        learned = summary["timesteps"] - summary["timesteps"] % 64
+        target = learned + 128
+        resumed = subprocess.Popen([*cmd[:3], str(target), *cmd[4:], "--resume"], cwd=ROOT,
+                                   stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                   start_new_session=True)
+        procs.append(resumed)
+        text, _ = resumed.communicate(timeout=600)
+        assert resumed.returncode == 0, text[-2000:]
+        if summary["timesteps"] % 64:
+            assert f"{learned:,} learned from" in text, text
+        assert json.loads((out / "summary.json").read_text())["timesteps"] == target
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait()
+
+
+def test_a_run_stopped_before_its_first_rollout_claims_no_shares():
+    import train
+
+    none = dict(wall_s=3.0, env_s=0.0, eval_s=0.0, update_s=0.0, glue_s=0.0, rollout_s=0.0,
+                learner_share=1.0)
+    assert train._shares_text(none) == ""
+    some = {**none, "env_s": 9.0, "rollout_s": 9.5, "update_s": 0.5, "glue_s": 0.5,
+            "wall_s": 10.0, "learner_share": 0.1}
+    assert "simulation 9 s" in train._shares_text(some) and "10%" in train._shares_text(some)

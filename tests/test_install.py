@@ -24,15 +24,15 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 # the project's own top-level names (the package, the harness, and scripts importing siblings)
 LOCAL = {"biped_slope_env", "agents", "train", "evaluate", "sweep", "conftest",
          *(p.stem for p in ROOT.glob("benchmarks/*.py"))}
-SOURCES = sorted([*ROOT.glob("biped_slope_env/**/*.py"), *ROOT.glob("agents/*.py"),
+SOURCES = sorted([*ROOT.glob("biped_slope_env/**/*.py"), *ROOT.glob("agents/**/*.py"),
                   *ROOT.glob("benchmarks/*.py"), *ROOT.glob("tests/*.py"), ROOT / "train.py",
                   ROOT / "evaluate.py", ROOT / "sweep.py"])
 
 
 def _modules() -> list[str]:
     pkg = [m.name for m in pkgutil.walk_packages(biped_slope_env.__path__, "biped_slope_env.")]
-    agents = [f"agents.{p.stem}" for p in sorted((ROOT / "agents").glob("*.py"))
-              if p.stem != "__init__"]
+    agents = sorted(".".join(p.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__")
+                    for p in (ROOT / "agents").rglob("*.py") if p.name != "__main__.py")
     return ["biped_slope_env", *pkg, *agents, "train", "evaluate", "sweep"]
 
 

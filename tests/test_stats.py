@@ -55,7 +55,7 @@ def test_rliable_summary_of_seeds_on_a_known_case():
     """Two learned runs that each win every cell against a contender that loses every cell:
     probability of improvement 1, and the IQMs are the cell scores."""
     pytest.importorskip("rliable")
-    from agents.seeds_summary import summarise
+    from agents.analysis.seeds_summary import summarise
 
     cells = 8
     scores = {"ppo:s0": np.full((1, cells), 1.0), "ppo:s1": np.full((1, cells), 0.8),
@@ -82,7 +82,7 @@ def test_oracle_comparison_joins_episodes_and_measures_the_headroom_recovered():
     """A known case: 8 episodes in two cells; the oracle wins 6, the single constant 2, so the
     headroom is 0.5; a policy winning 4 recovers half of it, and one on the change cell is
     counted there."""
-    from agents.oracle import compare
+    from agents.search.oracle import compare
 
     cells = ["a"] * 4 + ["change"] * 4
     oracle = [1, 1, 1, 1, 1, 1, 0, 0]
@@ -106,7 +106,7 @@ def test_oracle_round_three_leaves_the_single_constant_only_for_a_better_one():
     (the first oracle's ties, broken by return, picked noise); one more success wins."""
     import numpy as np
 
-    from agents.oracle import final_pick
+    from agents.search.oracle import final_pick
 
     def rows(ok, ret):
         return np.array([[o, ret] for o in ok], dtype=float)
@@ -120,7 +120,7 @@ def test_oracle_round_three_leaves_the_single_constant_only_for_a_better_one():
 
 
 def test_an_oracle_search_is_extended_by_a_third_round_but_not_mixed_with_other_settings():
-    from agents.oracle import extends
+    from agents.search.oracle import extends
 
     two = dict(members={"a": [0.0] * 6}, round1=3, round2=8, keep=3, perturb=3, sigma=0.3)
     three = dict(two, round3=16, margin=0, single=[0.5] * 6)
@@ -131,7 +131,7 @@ def test_an_oracle_search_is_extended_by_a_third_round_but_not_mixed_with_other_
 
 
 def test_oracle_round_three_finalists_are_the_round_two_leaders_and_the_single_constant():
-    from agents.oracle import SINGLE, finalists
+    from agents.search.oracle import SINGLE, finalists
 
     single = [0.5] * 6
     saved = {"round2": {"c": {"a": [[1, 9.0]] * 8, "b": [[1, 1.0]] * 8,
@@ -148,7 +148,7 @@ def test_goal_check_on_a_known_case():
     """Two cells of 5 episodes and 5 change courses: the policy wins every 'a' episode that a
     contender loses, loses cell 'b' 0/5 against 5/5, and beats the oracle on the change
     courses 4/5 to 0/5."""
-    from agents.goals import check
+    from agents.analysis.goals import check
 
     cells = ["a"] * 5 + ["b"] * 5 + ["change"] * 5
     pol = [1, 1, 1, 1, 1] + [0] * 5 + [1, 1, 1, 1, 0]
@@ -199,25 +199,6 @@ def test_the_detectable_difference_is_where_the_paired_interval_reaches_zero():
         detectable_difference(1.5, 60)
 
 
-def test_outcome_sensitivity_counts_the_episodes_whose_variants_disagree():
-    """``benchmarks/outcome_sensitivity.py``: the nominal outcome is the offset-0 variant's,
-    the mean averages the variants, and only episodes with both outcomes are mixed."""
-    import importlib.util
-    import pathlib
-
-    path = pathlib.Path(__file__).resolve().parents[1] / "benchmarks" / "outcome_sensitivity.py"
-    spec = importlib.util.spec_from_file_location("outcome_sensitivity", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    off = [-0.002, 0.0, 0.002]
-    rows = [dict(policy="a", cell="ridge|T1.0-1.6|0-1kg", offsets=off, success=[1, 0, 1]),
-            dict(policy="a", cell="flat|T1.0-1.6|0-1kg", offsets=off, success=[1, 1, 1]),
-            dict(policy="a", cell="steep|T1.0-1.6|0-1kg", offsets=off, success=[0, 0, 0]),
-            dict(policy="b", cell="flat|T1.0-1.6|0-1kg", offsets=off, success=[0, 1, 0])]
-    s = mod.summarise(rows)
-    assert s["a"] == dict(episodes=3, nominal=1, mean=pytest.approx(5 / 3), mixed=1, rough=2,
-                          mixed_rough=1)
-    assert s["b"]["nominal"] == 1 and s["b"]["mixed"] == 1 and s["b"]["mixed_rough"] == 0
 
 
 def test_merging_two_runs_episodes_pairs_them_as_one_run_would(tmp_path):
@@ -258,7 +239,7 @@ def test_a_recorded_oracle_pick_is_rebuilt_from_its_name(tmp_path):
     """``resolve_pick`` gives a pool member, the single constant, or the K-th perturbation of a
     member exactly as round 2 drew it (``perturbations``, seeded by the cell); ``recorded_picks``
     refuses names outside the pool and a file whose cells are not the stratified ones."""
-    from agents.oracle import SINGLE, perturbations, recorded_picks, resolve_pick
+    from agents.search.oracle import SINGLE, perturbations, recorded_picks, resolve_pick
     from biped_slope_env.benchmark.stratified import cells
 
     members = {"hand-tuned": [0.0] * 6, "c": [0.5, -0.5, 0.2, 0.9, -1.0, 0.0]}
@@ -288,7 +269,7 @@ def test_a_recorded_oracle_pick_is_rebuilt_from_its_name(tmp_path):
 def test_two_oracle_pool_files_with_one_name_are_an_error(tmp_path):
     """A pool member is named by its file's stem; a second file of that stem used to replace
     the first silently (both recorded oracles lost ``models/constant.json`` that way)."""
-    from agents.oracle import pool_members
+    from agents.search.oracle import pool_members
 
     for d in ("a", "b"):
         (tmp_path / d).mkdir()
@@ -303,8 +284,8 @@ def test_an_oracle_known_by_counts_in_some_cells_widens_its_intervals_over_every
     """A rebuilt pick that may not be the original keeps its recorded count (``unsure``): a
     cell of 3 with 1 success recorded becomes 3 placements, all with the oracle's mean, and
     the goal-3 interval is the widest over them; an all-success cell is known outright."""
-    from agents.goals import check
-    from agents.oracle import completions, recorded_outcomes
+    from agents.analysis.goals import check
+    from agents.search.oracle import completions, recorded_outcomes
 
     cells = ["a"] * 3 + ["b"] * 3 + ["c"] * 3
     walked = [1, 1, 1, 1, 1, 0, 0, 0, 0]  # what the rebuilt picks walked
@@ -335,7 +316,7 @@ def test_an_oracle_known_by_counts_in_some_cells_widens_its_intervals_over_every
     assert h["half_margin"] == pytest.approx((each[0][0], min(x[1] for x in each),
                                               max(x[2] for x in each)))
     assert len({x[1] for x in each}) > 1  # the placements do differ
-    from agents.goals import markdown
+    from agents.analysis.goals import markdown
 
     assert "widest over 3 placements" in markdown(check(eps, "P", result))
 
@@ -351,35 +332,5 @@ def _benchmark(name: str):
     return mod
 
 
-def test_the_changing_screen_pairs_each_variant_with_its_sibling_and_pools_the_pairs():
-    """``benchmarks/changing_screen.py`` on a known case: 4 courses; variant A wins 2 its sibling
-    loses and loses none (+0.5), variant B wins 1 and loses 1 (0); pooled, 3 won 1 lost, +0.25."""
-    mod = _benchmark("changing_screen")
-    cells = ["change", "change", "patch", "patch"]
-    ok = {"A": np.array([1, 1, 1, 0.]), "a": np.array([0, 0, 1, 0.]),
-          "B": np.array([1, 0, 0, 1.]), "b": np.array([0, 1, 0, 1.])}
-    text = mod.screen(ok, cells, [("A", "a"), ("B", "b")])
-    assert "4 fresh changing courses (change 2, patch 2)" in text
-    assert "| A | 3/4 |" in text and "| b | 2/4 |" in text
-    assert "| A − a | 2 / 0 | +0.500" in text and "| B − b | 1 / 1 | +0.000" in text
-    assert "| pooled over the 2 pairs | 3 / 1 | +0.250" in text
-    # an earlier screen's outcomes are reused only for a policy that walked exactly these courses
-    keys = [("change", 1), ("patch", 2)]
-    old = [dict(policy="A", cell="patch", seed=2, success=False),
-           dict(policy="A", cell="change", seed=1, success=True),
-           dict(policy="B", cell="change", seed=1, success=True)]  # B: one course missing
-    got = mod.reused([old], ["A", "B", "C"], keys)
-    assert list(got) == ["A"] and list(got["A"]) == [1.0, 0.0]
 
 
-def test_arc_decisions_summary_counts_the_steps_with_an_arc_and_how_long_they_hold():
-    """``benchmarks/arc_decisions.py``: a step without an arc has no hold; quantiles and the
-    share of the step are over the steps with one."""
-    mod = _benchmark("arc_decisions")
-    rows = [dict(cell="flat|T1.0-1.6|0-1kg", t_period_s=1.2, arc=True, hold_s=0.1, step_s=1.0),
-            dict(cell="flat|T1.0-1.6|0-1kg", t_period_s=1.2, arc=False, hold_s=None, step_s=1.0),
-            dict(cell="change", t_period_s=2.5, arc=True, hold_s=0.5, step_s=2.5)]
-    text = mod.summarise(rows)
-    assert "| all | 3 | 2 (67%) | 300 ms [140, 460] | 50% | 15.0% |" in text
-    assert "| flat | 2 | 1 (50%) | 100 ms [100, 100] | 0% | 10.0% |" in text
-    assert "| T2.3-3.0 | 1 | 1 (100%) | 500 ms [500, 500] | 100% | 20.0% |" in text

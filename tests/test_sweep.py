@@ -39,14 +39,14 @@ def test_a_stopped_trial_reports_the_steps_of_its_latest_checkpoint(tmp_path):
 
     (tmp_path / "checkpoints").mkdir()
     for n in (3000, 6000):
-        (tmp_path / "checkpoints" / f"ppo_{n}_steps.zip").write_bytes(b"")
-    (tmp_path / "checkpoints" / "ppo_vecnormalize_9000_steps.pkl").write_bytes(b"")
+        (tmp_path / "checkpoints" / f"model_{n}_steps.zip").write_bytes(b"")
+    (tmp_path / "checkpoints" / "model_vecnormalize_9000_steps.pkl").write_bytes(b"")
     row = trial_row({"trial": "s2", "seed": 2, "overrides": {}}, tmp_path)
     assert row["timesteps"] == 6000
 
 
 def test_a_two_trial_sweep_runs_gathers_and_evaluates(tmp_path):
-    raw = yaml.safe_load((ROOT / "agents" / "ppo.yml").read_text())
+    raw = yaml.safe_load((ROOT / "agents" / "configs" / "ppo.yml").read_text())
     raw["BipedSlope-v0"].update(n_envs=1, n_steps=64, batch_size=32, n_epochs=1)
     raw["BipedSlope-v0"]["env_kwargs"] = {"slope_set": "train"}
     cfg = tmp_path / "tiny.yml"

@@ -10,10 +10,9 @@ import yaml
 
 import evaluate
 import train
-from agents.constant import ConstantPolicy
-from agents.policies import load_policy, policy_name
-from agents.ppo import load_config, restore_evaluations
-from agents.sb3 import PolicyError, SB3Policy
+from agents.policies import ConstantPolicy, PolicyError, SB3Policy, load_policy, policy_name
+from agents.training.config import load_config
+from agents.training.saving import restore_evaluations
 from biped_slope_env.params import DEFAULT_PARAMS
 from biped_slope_env.run import run_episode
 from biped_slope_env.terrain import Terrain
@@ -24,7 +23,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 @pytest.fixture(scope="module")
 def tiny_config(tmp_path_factory):
     """The shipped config with a tiny rollout, so a few hundred steps train in seconds."""
-    raw = yaml.safe_load((ROOT / "agents" / "ppo.yml").read_text())
+    raw = yaml.safe_load((ROOT / "agents" / "configs" / "ppo.yml").read_text())
     hp = raw["BipedSlope-v0"]
     hp.update(n_envs=1, n_steps=64, batch_size=32, n_epochs=2)
     hp["env_kwargs"] = {"slope_set": "train"}
@@ -44,7 +43,7 @@ def tiny_run(tiny_config, tmp_path_factory):
 
 
 def test_shipped_config_parses():
-    cfg = load_config(ROOT / "agents" / "ppo.yml")
+    cfg = load_config(ROOT / "agents" / "configs" / "ppo.yml")
     assert cfg["hyperparams"]["policy_kwargs"]["log_std_init"] < -1  # starts near the baseline
     assert cfg["normalize"]["norm_obs"] is True
 
@@ -52,16 +51,16 @@ def test_shipped_config_parses():
 def test_env_wrapper_takes_arguments_in_the_zoos_form(tmp_path):
     """``{module.Class: {arg: value}}`` (rl-zoo's form) reaches the wrapper: a config can
     oversample the change courses; a misspelt argument is a one-line error at load time."""
-    from agents.ppo import _wrap_env
+    from agents.training.envs import wrap_env
     from biped_slope_env.env import BipedSlopeEnv
 
-    raw = yaml.safe_load((ROOT / "agents" / "ppo_step.yml").read_text())
-    name = raw["BipedSlope-v0"]["env_wrapper"]
-    raw["BipedSlope-v0"]["env_wrapper"] = {name: {"change_fraction": 1.0}}
+    name = "biped_slope_env.benchmark.suite_env.StratifiedTrainEnv"
+    raw = {"base": str(ROOT / "agents" / "configs" / "ppo_residual.yml"),
+           "BipedSlope-v0": {"env_wrapper": {name: {"change_fraction": 1.0}}}}
     path = tmp_path / "c.yml"
     path.write_text(yaml.safe_dump(raw))
     cfg = load_config(path)
-    env = _wrap_env(BipedSlopeEnv(**cfg["env_kwargs"]), env_wrapper=cfg["env_wrapper"])
+    env = wrap_env(BipedSlopeEnv(**cfg["env_kwargs"]), env_wrapper=cfg["env_wrapper"])
     cells = {env.reset(seed=seed)[1]["episode_cell"] for seed in range(4)}
     assert cells == {"change"}  # the default draws one in eight
     raw["BipedSlope-v0"]["env_wrapper"] = {name: {"change_fractoin": 1.0}}
@@ -75,7 +74,7 @@ def test_a_few_hundred_ppo_steps_save_a_model_that_evaluate_loads(tiny_run, tmp_
                  "config.yml", "summary.json"):
         assert (tiny_run / name).exists(), name
     assert json.loads((tiny_run / "summary.json").read_text())["timesteps"] >= 192
-    assert list((tiny_run / "checkpoints").glob("ppo_*_steps.zip"))
+    assert list((tiny_run / "checkpoints").glob("model_*_steps.zip"))
     out = tmp_path / "res"
     rc = evaluate.main(["--policy", str(tiny_run), "--policy", "baseline", "--slope-set",
                         "paper", "--episodes", "1", "--out", str(out), "--no-plots"])
@@ -142,25 +141,24 @@ def test_residual_around_a_constant_is_saved_and_applied(tiny_config, tmp_path):
 
 
 def test_a_residual_cost_charges_each_decision_for_leaving_the_constant(tmp_path, monkeypatch):
-    """``residual_cost`` (agents/ppo_residual.yml) lowers each decision's reward by
-    cost × mean(a²) of the policy's residual, and nothing else: the gains applied and the
-    observation are the residual run's; the zero residual is free; train.py gives it to both its
-    training and its evaluation envs; a bad value is a one-line error at load time."""
+    """``ResidualCost`` (the shipped recipe's ``learning_wrapper``) lowers each decision's
+    reward by cost × mean(a²) of the policy's residual, and nothing else: the gains applied and
+    the observation are the residual run's; the zero residual is free; train.py gives it to
+    both its training and its evaluation envs; a bad value is a one-line error at load time."""
     import numpy as np
 
-    from agents.ppo import make_vec_env
+    from agents.training import envs
 
-    cfg = load_config(ROOT / "agents" / "ppo_residual.yml")
-    cost = cfg["residual_cost"]
-    assert cost > 0 and "residual_cost" not in cfg["hyperparams"]  # PPO never sees it
-    step = load_config(ROOT / "agents" / "ppo_step.yml")
-    assert step["residual_cost"] == 0.0
-    # the lever row compares with ppo_step.yml: the copy differs from it in the cost alone
-    assert {**cfg, "residual_cost": 0.0} == step
-    kwargs = {"decision": "step", "course_steps": 3}
-    offset = [0.5, -0.5, 0.0, 0.0, 0.25, 0.0]
-    plain = make_vec_env(kwargs, 1, seed=3, action_offset=offset)
-    charged = make_vec_env(kwargs, 1, seed=3, action_offset=offset, residual_cost=cost)
+    cfg = load_config(ROOT / "agents" / "configs" / "ppo_residual.yml")
+    (name, kwargs), = cfg["learning_wrapper"]
+    assert name == "agents.training.envs.ResidualCost" and kwargs["cost"] > 0
+    cost = kwargs["cost"]
+    env_kwargs = {"decision": "step", "course_steps": 3}
+    offset = tmp_path / "c.json"
+    offset.write_text(json.dumps({"action": [0.5, -0.5, 0.0, 0.0, 0.25, 0.0]}))
+    plain = envs.make_vec_env(env_kwargs, 1, seed=3, base_path=offset)
+    charged = envs.make_vec_env(env_kwargs, 1, seed=3, base_path=offset,
+                                learning_wrapper=cfg["learning_wrapper"])
     assert np.array_equal(plain.reset(), charged.reset())
     for a in ([0.0] * 6, [0.5, -0.5, 0.0, 0.2, 1.5, -0.1]):  # 1.5 counts as 1 (clipped)
         act = np.asarray([a], np.float32)
@@ -173,24 +171,26 @@ def test_a_residual_cost_charges_each_decision_for_leaving_the_constant(tmp_path
     assert want > 0
 
     seen = []
+    real = envs.make_vec_env
 
     def spy(*args, **kw):
-        seen.append(kw.get("residual_cost"))
+        seen.append(kw.get("learning_wrapper"))
         if len(seen) == 2:
             raise KeyboardInterrupt  # both envs made: stop before any training
-        return make_vec_env(*args, **kw)
+        return real(*args, **kw)
 
-    monkeypatch.setattr(train, "make_vec_env", spy)
-    with pytest.raises(KeyboardInterrupt):
-        train.main(["--config", str(ROOT / "agents" / "ppo_residual.yml"), "--out",
-                    str(tmp_path / "r"), "--timesteps", "64", "--no-progress"])
-    assert seen == [cost, cost]  # the training env, then the evaluation env
-    raw = yaml.safe_load((ROOT / "agents" / "ppo_residual.yml").read_text())
-    for bad in (-1.0, "much", float("nan")):
-        raw["BipedSlope-v0"]["residual_cost"] = bad
-        (tmp_path / "bad.yml").write_text(yaml.safe_dump(raw))
-        with pytest.raises(ValueError, match="residual_cost must be a number >= 0"):
-            load_config(tmp_path / "bad.yml")
+    monkeypatch.setattr(envs, "make_vec_env", spy)
+    assert train.main(["--config", str(ROOT / "agents" / "configs" / "ppo_residual.yml"),
+                       "--out", str(tmp_path / "r"), "--timesteps", "64",
+                       "--no-progress"]) == 130
+    assert seen == [cfg["learning_wrapper"]] * 2  # the training env, then the evaluation env
+    for bad in (-1.0, "much"):
+        (tmp_path / "bad.yml").write_text(yaml.safe_dump({
+            "base": str(ROOT / "agents" / "configs" / "ppo_residual.yml"),
+            "BipedSlope-v0": {"learning_wrapper": {name: {"cost": bad}}}}))
+        cfg_bad = load_config(tmp_path / "bad.yml")
+        with pytest.raises(ValueError, match="cost must be a number >= 0"):
+            envs.ResidualCost(None, **cfg_bad["learning_wrapper"][0][1])
 
 
 def test_perturbed_episodes_are_independent_draws_and_exact_ones_are_not():
@@ -238,16 +238,17 @@ def test_evaluate_gives_a_model_the_observation_it_was_trained_with(tiny_config,
 
 
 def test_a_recurrent_policy_keeps_its_memory_through_an_episode(tmp_path):
-    """agents/ppo_lstm.yml trains sb3-contrib's RecurrentPPO; evaluate.py loads it as such, and
-    the benchmark's episode loop hands each decision the LSTM state the previous one left
-    (an episode start only at the first), so the memory lever is not silently void."""
+    """``policy: MlpLstmPolicy`` trains sb3-contrib's RecurrentPPO; evaluate.py loads it as
+    such, and the benchmark's episode loop hands each decision the LSTM state the previous one
+    left (an episode start only at the first), so a policy's memory is not silently void."""
     from sb3_contrib import RecurrentPPO
 
     from biped_slope_env.benchmark import run_policy_episode
     from biped_slope_env.benchmark.stratified import stratified_suite
 
-    raw = yaml.safe_load((ROOT / "agents" / "ppo_lstm.yml").read_text())
-    raw["BipedSlope-v0"].update(n_envs=1, n_steps=32, batch_size=16, n_epochs=2)
+    raw = {"base": str(ROOT / "agents" / "configs" / "ppo_residual.yml"), "BipedSlope-v0": {
+        "policy": "MlpLstmPolicy", "n_steps": 32, "batch_size": 16, "n_epochs": 2,
+        "policy_kwargs": "dict(lstm_hidden_size=16, net_arch=dict(pi=[16], vf=[16]))"}}
     cfg = tmp_path / "lstm.yml"
     cfg.write_text(yaml.safe_dump(raw))
     out = _train_briefly(cfg, tmp_path / "run", 32)
@@ -262,8 +263,7 @@ def test_a_recurrent_policy_keeps_its_memory_through_an_episode(tmp_path):
             calls.append((state, bool(episode_start[0]), new))
             return action, new
 
-    run_policy_episode(Spy(), stratified_suite("val")[0], normalize_obs=policy.normalize_obs,
-                       env_kwargs=policy.env_kwargs)
+    run_policy_episode(Spy(), stratified_suite("val")[0], env_kwargs=policy.env_kwargs)
     assert len(calls) > 3
     assert calls[0][0] is None and calls[0][1]
     for (_, _, left), (given, start, _) in zip(calls[:-1], calls[1:], strict=True):
@@ -365,94 +365,16 @@ def test_a_warm_start_begins_from_the_earlier_runs_weights_with_its_own_config(
     assert len(err.splitlines()) == 1 and not (tmp_path / "obs").exists()
 
 
-def test_the_fine_tuning_configs_are_ppo_residual_yml_but_for_what_they_say():
-    """The three fine-tuning configs (issue 15, "Toward goal 4") are copies of
-    agents/ppo_residual.yml; the README's rows compare them, so each may differ from it only in
-    its draw of changing courses (and the last in its learning rate)."""
-    base = load_config(ROOT / "agents" / "ppo_residual.yml")
-    wrapper = "biped_slope_env.benchmark.suite_env.StratifiedTrainEnv"
-    for name, change, lr in (("ppo_residual_change", 0.4, 3e-4),
-                             ("ppo_residual_change36", 0.25, 3e-4),
-                             ("ppo_residual_change_lr", 0.4, 1e-4)):
-        cfg = load_config(ROOT / "agents" / f"{name}.yml")
-        assert cfg["env_wrapper"] == [[wrapper, {"change_fraction": change,
-                                                 "patch_fraction": 0.15}]]
-        assert cfg["hyperparams"]["learning_rate"] == lr
-        same = {**cfg, "env_wrapper": base["env_wrapper"],
-                "hyperparams": {**cfg["hyperparams"], "learning_rate": 3e-4}}
-        assert same == base, name
-    anchored = load_config(ROOT / "agents" / "ppo_residual_change_anchor.yml")
-    assert anchored["anchor_cost"] == 1.0 and "anchor_cost" not in anchored["hyperparams"]
-    assert {**anchored, "anchor_cost": 0.0} == load_config(
-        ROOT / "agents" / "ppo_residual_change.yml")
-    teacher = load_config(ROOT / "agents" / "ppo_residual_change_teacher.yml")  # agents/teacher.py
-    assert teacher["privileged_actor"] and not teacher["privileged_critic"]
-    assert {**teacher, "privileged_actor": False} == load_config(
-        ROOT / "agents" / "ppo_residual_change.yml")
-    scratch = load_config(ROOT / "agents" / "ppo_residual_teacher.yml")  # from scratch
-    assert {**scratch, "privileged_actor": False} == base and scratch["privileged_actor"]
-
-
-def test_an_anchor_charges_each_decision_for_leaving_the_parent_policy(
-        tiny_run, tiny_config, tmp_path, monkeypatch):
-    """``anchor_cost`` (agents/anchor.py): the parent's own action on the observation the policy
-    saw is free, any other costs cost × mean((a − a_parent)²) as the env receives them, and the
-    observations and gains are untouched; train.py anchors to ``--init-from``'s run, on
-    ``--resume`` to the run it began from, and without a parent stops with a one-line error."""
-    import numpy as np
-
-    from agents.ppo import make_vec_env
-
-    parent = SB3Policy(str(tiny_run))
-    kwargs = {"slope_set": "train", "course_steps": 3}
-    plain = make_vec_env(kwargs, 1, seed=4)
-    anchored = make_vec_env(kwargs, 1, seed=4, anchor=(str(tiny_run), 2.0))
-    obs = plain.reset()
-    assert np.array_equal(obs, anchored.reset())
-    for other in (False, True, False):
-        mine, _ = parent.predict(parent.normalize_obs(obs[0]))
-        act = np.clip(mine + (0.3 if other else 0.0), -1, 1)[None].astype(np.float32)
-        o1, r1, _, i1 = plain.step(act)
-        o2, r2, _, i2 = anchored.step(act)
-        want = 2.0 * float(np.mean((act[0] - mine) ** 2))
-        assert i2[0]["anchor_cost"] == pytest.approx(want, abs=1e-6)
-        assert r1[0] - r2[0] == pytest.approx(want, abs=1e-5)
-        assert (want > 0.01) == other
-        assert np.array_equal(o1, o2) and i1[0]["gains"] == i2[0]["gains"]
-        obs = o1
-
-    raw = yaml.safe_load(tiny_config.read_text())
-    raw["BipedSlope-v0"]["anchor_cost"] = 0.5
-    cfg = tmp_path / "anchor.yml"
-    cfg.write_text(yaml.safe_dump(raw))
-    common = ["--timesteps", "64", "--n-envs", "1", "--config", str(cfg), "--eval-freq", "64",
-              "--eval-episodes", "1", "--no-progress"]
-    assert train.main([*common, "--out", str(tmp_path / "none")]) == 2  # no parent named
-    assert not (tmp_path / "none").exists()
-    seen = []
-    real = train.make_vec_env
-
-    def spy(*args, **kw):
-        seen.append(kw.get("anchor"))
-        return real(*args, **kw)
-
-    monkeypatch.setattr(train, "make_vec_env", spy)
-    assert train.main([*common, "--out", str(tmp_path / "a"), "--init-from", str(tiny_run)]) == 0
-    assert train.main([*common[:1], "128", *common[2:], "--out", str(tmp_path / "a"),
-                       "--resume"]) == 0
-    assert seen == [(str(tiny_run), 0.5)] * 4  # training and evaluation envs, both runs
-
-
 def test_model_selection_takes_success_before_return(monkeypatch):
-    """Issue 14: of two evaluations that disagree, the one with more successes is kept, even
-    with the lower return; a later one with a higher return but fewer successes is not."""
+    """Of two evaluations that disagree, the one with more successes is kept, even with the
+    lower return; a later one with a higher return but fewer successes is not."""
     from types import SimpleNamespace
 
     import gymnasium as gym
     from stable_baselines3.common.callbacks import EvalCallback
     from stable_baselines3.common.logger import configure
 
-    from agents.ppo import success_first_eval_callback
+    from agents.training.callbacks import success_first_eval_callback
 
     # (returns, successes) of three evaluations in turn: the second succeeds more with less
     # return, the third has the best return of all but fewer successes than the second

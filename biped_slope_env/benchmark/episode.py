@@ -11,28 +11,24 @@ from typing import Any
 
 import numpy as np
 
-from .suites import EpisodeSpec
+from .spec import EpisodeSpec
 
 __all__ = ["run_policy_episode"]
 
 
-def run_policy_episode(policy, spec: EpisodeSpec, normalize_obs=None, record: bool = False,
-                       video: bool = False, env_kwargs: dict | None = None,
-                       env_wrapper=None) -> dict[str, Any]:
-    """One episode of ``policy`` (anything with an SB3 ``predict``) on ``spec``; scored.
-    ``env_wrapper`` (a Gymnasium wrapper class) wraps the env the policy sees: only a
-    diagnostic's (``agents.teacher``, the truth appended); the benchmark's contenders have none."""
+def run_policy_episode(policy, spec: EpisodeSpec, record: bool = False, video: bool = False,
+                       env_kwargs: dict | None = None) -> dict[str, Any]:
+    """One episode of ``policy`` (anything with an SB3 ``predict`` of the raw observation) on
+    ``spec``, with the policy's own env settings (``env_kwargs``); scored."""
     import gymnasium as gym
 
-    from ..env import observation_field
+    from ..observation import observation_field
     from ..run import LandingTracker, stick_points
 
     kwargs = {**(env_kwargs or {}), **spec.conditions}
     if video:
         kwargs.update(render_mode="rgb_array", width=480, height=270)
     env = gym.make("BipedSlope-v0", **kwargs)
-    if env_wrapper is not None:
-        env = env_wrapper(env)
     base = env.unwrapped
     obs, info = env.reset(seed=spec.seed, options={"terrain": spec.terrain})
     sim = base.sim
@@ -45,8 +41,7 @@ def run_policy_episode(policy, spec: EpisodeSpec, normalize_obs=None, record: bo
     total = 0.0
     state, start = None, np.ones(1, dtype=bool)  # a recurrent policy's memory, carried along
     while True:
-        o = obs if normalize_obs is None else normalize_obs(obs)
-        action, state = policy.predict(o, state=state, episode_start=start, deterministic=True)
+        action, state = policy.predict(obs, state=state, episode_start=start, deterministic=True)
         start = np.zeros(1, dtype=bool)
         obs, r, term, trunc, info = env.step(action)
         total += r

@@ -48,7 +48,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..terrain import MIN_START_M, Terrain
-from .suites import EpisodeSpec
+from .spec import EpisodeSpec
 
 __all__ = ["FAMILIES", "T_BANDS_S", "PAYLOAD_BANDS_KG", "FRICTION", "ROLE_SEEDS", "COURSE_STEPS",
            "CHANGE", "PATCH", "PATCH_FRICTION", "cells", "stratified_suite", "cell_of",

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-from .suites import EpisodeSpec
+from .spec import EpisodeSpec
 
 __all__ = ["SuiteEnv", "StratifiedTrainEnv", "suite_course_steps"]
 

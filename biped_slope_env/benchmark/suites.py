@@ -26,26 +26,17 @@ the published results stay reproducible, and the benchmark keeps exact sensors. 
 
 from __future__ import annotations
 
-import dataclasses
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..params import DEFAULT_PARAMS, GaitParams
 from ..terrain import MIN_START_M, SLOPE_SETS, Terrain, sample_terrain, slope_set
+from .spec import EpisodeSpec, with_conditions, with_course
+from .stratified import stratified_suite
 
 __all__ = ["EpisodeSpec", "suite", "perturbed", "PERTURBATION", "SUITE_NAMES", "course_reach_m",
            "unreached_segments", "with_course", "with_conditions"]
-
-
-@dataclass(frozen=True)
-class EpisodeSpec:
-    terrain: Terrain
-    conditions: dict = field(default_factory=dict)  # env kwargs with fixed values
-    seed: int = 0
-    label: str = ""
-    cell: str = ""  # the stratum of a stratified suite (``stratified.cells``); "" otherwise
 
 
 # physical nuisances drawn per episode of a named suite (``suite(..., perturb=True)``)
@@ -80,8 +71,6 @@ def suite(name: str, episodes: int, seed: int = 0, train_conditions: dict | None
     its own draw of ``PERTURBATION``; without it, the terrains and conditions are exact.
     """
     if name in STRATIFIED:
-        from .stratified import stratified_suite
-
         return stratified_suite(name)
     specs = _suite(name, episodes, seed, train_conditions)
     if not perturb or name == "train":
@@ -150,14 +139,3 @@ def unreached_segments(terrain: Terrain, steps: int,
     """
     reach = course_reach_m(steps, gait)
     return [(x, a, math.ceil(x / (gait.D_m / 2)) + 3) for x, a in terrain.segments if x > reach]
-
-
-def with_course(spec: EpisodeSpec, steps: int) -> EpisodeSpec:
-    """``spec`` walked for ``steps`` steps (the env's ``course_steps``), recorded in its
-    conditions."""
-    return dataclasses.replace(spec, conditions={**spec.conditions, "course_steps": int(steps)})
-
-
-def with_conditions(spec: EpisodeSpec, conditions: dict) -> EpisodeSpec:
-    """``spec`` with ``conditions`` fixed (they override the spec's own and its nuisances')."""
-    return dataclasses.replace(spec, conditions={**spec.conditions, **conditions})

@@ -304,7 +304,7 @@ from enum import IntEnum
 import numpy as np
 
 from ..params import Gains, Params
-from . import gait
+from . import compile_notice, gait
 from .command import Const
 from .dob import DisturbanceObserver
 from .gains import write_gains
@@ -347,6 +347,7 @@ class Walker:
 
     def __init__(self, params: Params, model_mass_scale: float = 1.0,
                  dob_inertia_scale: float = 1.0) -> None:
+        compile_notice()
         self.params = params
         self.model = ChainModel(params.robot, mass_scale=model_mass_scale)
         r, g, dt = params.robot, params.gait, params.sim.dt_s
@@ -430,6 +431,11 @@ class Walker:
     alpha = _state(State.alpha, "support plane inclination estimate α_s [rad]")
     sx_d = property(lambda self: float(self._targets[Target.sx_d]), doc="COG x target [m]")
     sy_d = property(lambda self: float(self._targets[Target.sy_d]), doc="COG y target [m]")
+
+    @property
+    def mechanical_work_j(self) -> float:
+        """Σ_j |τ_j q̇_j| dt of the torques applied since ``reset`` [J]."""
+        return self.dob.work
 
     @property
     def phase(self) -> Phase:

@@ -1,26 +1,44 @@
 args:
-  out: runs/residual_change/s0
-  timesteps: 9000
-  n_envs: 1
+  out: models/ppo_seeds/s0
+  config: agents/configs/ppo_residual_change.yml
   seed: 100
-  config: agents/ppo_residual_change.yml
+  timesteps: null
+  n_envs: null
   resume: false
-  init_from: models/ppo_seeds/s0
-  eval_set: val
-  eval_freq: 3000
-  eval_episodes: 43
-  checkpoint_freq: 3000
-  action_offset: models/constant_strat.json
+  init_from: models/ppo_parents/s0
+  action_offset: null
+  eval_set: null
+  eval_freq: null
+  eval_episodes: null
+  checkpoint_freq: null
   no_progress: false
   log_every_s: 60.0
+  print_config: false
 n_envs: 1
 total_timesteps: 9000
 timesteps_run_to: 9088
-config_file: agents/ppo_residual_change.yml
+config_file: agents/configs/ppo_residual_change.yml
+config_chain:
+- agents/configs/ppo_residual_change.yml
+- agents/configs/ppo_residual.yml
+- agents/configs/ppo.yml
 config:
-  n_envs: 2
-  n_timesteps: 30000
+  n_envs: 1
+  n_timesteps: 9000
   policy: MlpPolicy
+  normalize: dict(norm_obs=True, norm_reward=False)
+  n_steps: 128
+  batch_size: 64
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: 0.0003
+  clip_range: 0.2
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  policy_kwargs: dict(log_std_init=-0.5, ortho_init=True, net_arch=dict(pi=[64, 64],
+    vf=[64, 64]))
   env_kwargs:
     controller_obs: true
     step_obs: true
@@ -37,37 +55,20 @@ config:
       fall: 50.0
       success: 100.0
       stall: 50.0
-  normalize:
-    norm_obs: true
-    norm_reward: false
-    gamma: 0.99
   env_wrapper:
-  - - biped_slope_env.benchmark.suite_env.StratifiedTrainEnv
-    - change_fraction: 0.4
+    biped_slope_env.benchmark.suite_env.StratifiedTrainEnv:
+      change_fraction: 0.4
       patch_fraction: 0.15
-  privileged_critic: false
-  residual_cost: 1.0
-  hyperparams:
-    n_steps: 128
-    batch_size: 64
-    n_epochs: 10
-    gamma: 0.99
-    gae_lambda: 0.95
-    learning_rate: 0.0003
-    clip_range: 0.2
-    ent_coef: 0.0
-    vf_coef: 0.5
-    max_grad_norm: 0.5
-    policy_kwargs:
-      log_std_init: -0.5
-      ortho_init: true
-      net_arch:
-        pi:
-        - 64
-        - 64
-        vf:
-        - 64
-        - 64
+  action_offset: models/contenders/constant_strat.json
+  learning_wrapper:
+    agents.training.envs.ResidualCost:
+      cost: 1.0
+  eval_sets:
+  - val
+  eval_episodes: 43
+  eval_freq: 3000
+  checkpoint_freq: 3000
+  init_from: models/ppo_parents/s0
 eval_env_kwargs:
   controller_obs: true
   step_obs: true
@@ -94,6 +95,8 @@ versions:
   numba: 0.68.1
   stable-baselines3: 2.9.2
   torch: 2.13.0+cpu
-command: python train.py --config agents/ppo_residual_change.yml --init-from models/ppo_seeds/s0
-  --seed 100 --out runs/residual_change/s0 --timesteps 9000 --n-envs 1 --eval-freq
-  3000 --eval-episodes 43 --checkpoint-freq 3000 --action-offset models/constant_strat.json
+command: python train.py --config agents/configs/ppo_residual_change.yml --seed 100
+  --out models/ppo_seeds/s0 --init-from models/ppo_parents/s0
+provenance: trained at commit 4b72dda's predecessors (2026-12-18) by the equivalent
+  command of that layout (its config.yml there has it); paths renamed to this layout
+  on 2026-12-21

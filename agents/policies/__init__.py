@@ -1,0 +1,85 @@
+"""Policies the benchmark walks, from their command-line specs, and the job a worker runs.
+
+    baseline              the hand-tuned gains (zero residual)
+    constant:PATH         a fixed residual action from a JSON file (``constant.py``)
+    schedule:PATH         gains interpolated over what the controller knows (``schedule.py``)
+    PATH                  an SB3 run folder or model .zip (``sb3.py``)
+    sweep:DIR             every trial of a gathered sweep (sweep.py): each trial's run folder
+
+Every policy has an SB3-style ``predict(obs, state, episode_start, deterministic)``. ``run_job``
+is what ``evaluate.py`` hands to its workers (local processes or Ray tasks): it lives in an
+importable module so that a worker can find it, and each worker loads each policy once
+(``load_policy`` is cached per process).
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import pathlib
+
+from biped_slope_env.benchmark import EpisodeSpec, run_policy_episode
+
+from .baseline import BaselinePolicy
+from .constant import ConstantPolicy
+from .sb3 import PolicyError, SB3Policy
+from .schedule import SchedulePolicy
+
+__all__ = ["load_policy", "policy_name", "run_job", "PolicyError", "expand_specs",
+           "load_gains", "BaselinePolicy", "ConstantPolicy", "SchedulePolicy", "SB3Policy"]
+
+
+def expand_specs(specs: list[str]) -> list[str]:
+    """``sweep:DIR`` replaced by the run folders of its ``sweep.json`` (in its order)."""
+    out = []
+    for spec in specs:
+        if not spec.startswith("sweep:"):
+            out.append(spec)
+            continue
+        table = pathlib.Path(spec.split(":", 1)[1]) / "sweep.json"
+        try:
+            out += [r["run_dir"] for r in json.loads(table.read_text())]
+        except FileNotFoundError:
+            raise PolicyError(f"{table}: no gathered sweep there (run sweep.py first)") from None
+    return out
+
+
+def load_gains(path: str | pathlib.Path):
+    """A gains file, constant (``{"action": ...}``) or schedule (``{"inputs": ...}``), as a
+    policy: what a residual learner acts around (a config's ``action_offset``)."""
+    path = pathlib.Path(path)
+    try:
+        data = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path}: no such gains file") from None
+    except json.JSONDecodeError as e:
+        raise ValueError(f"{path}: not a gains file ({e})") from None
+    if isinstance(data, dict) and "inputs" in data:
+        return SchedulePolicy.load(path)
+    return ConstantPolicy.load(path)
+
+
+@functools.lru_cache(maxsize=64)
+def load_policy(spec: str):
+    """A policy from its command-line spec (cached per process)."""
+    if spec == "baseline":
+        return BaselinePolicy()
+    for prefix, cls in (("constant:", ConstantPolicy), ("schedule:", SchedulePolicy)):
+        if spec.startswith(prefix):
+            try:
+                return cls.load(spec.split(":", 1)[1])
+            except (FileNotFoundError, ValueError) as e:
+                raise PolicyError(str(e)) from None
+    return SB3Policy(spec)
+
+
+def policy_name(spec: str) -> str:
+    return load_policy(spec).name
+
+
+def run_job(args: tuple[str, EpisodeSpec, bool, bool]) -> dict:
+    """One scored episode: ``(policy spec, episode, record a series?, render a video?)``."""
+    spec_str, episode, record, video = args
+    policy = load_policy(spec_str)
+    return run_policy_episode(policy, episode, record=record, video=video,
+                              env_kwargs=getattr(policy, "env_kwargs", None))

@@ -1,0 +1,5 @@
+import sys
+
+from agents.search.cmaes import main
+
+sys.exit(main())

@@ -1,0 +1,183 @@
+"""The callbacks of a training run: checkpoints, model selection, where the time goes, progress.
+
+- ``atomic_checkpoint_callback``: SB3's ``CheckpointCallback``, each checkpoint written atomically;
+- ``success_first_eval_callback``: SB3's ``EvalCallback`` choosing the best model by success
+  rate first and mean return second, rewinding a replayed suite before each evaluation so that
+  every evaluation walks the same episodes;
+- ``time_shares_callback``: wall time in the environments, the evaluations and the learner's
+  own updates;
+- ``progress_log_callback``: a line every so often where no progress bar is drawn.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .saving import atomic_save_model, atomic_save_replay_buffer, atomic_save_vecnormalize
+
+__all__ = ["atomic_checkpoint_callback", "success_first_eval_callback", "time_shares_callback",
+           "progress_log_callback"]
+
+
+def atomic_checkpoint_callback(*args, **kwargs):
+    """SB3's CheckpointCallback, writing each checkpoint (model, statistics and an off-policy
+    learner's replay buffer) atomically."""
+    from stable_baselines3.common.callbacks import CheckpointCallback
+
+    class AtomicCheckpointCallback(CheckpointCallback):
+        def _on_step(self) -> bool:
+            if self.n_calls % self.save_freq == 0:
+                path = self._checkpoint_path(extension="zip")
+                atomic_save_model(self.model, path)
+                vn = self.model.get_vec_normalize_env()
+                if self.save_vecnormalize and vn is not None:
+                    atomic_save_vecnormalize(
+                        vn, self._checkpoint_path("vecnormalize_", extension="pkl"))
+                if self.save_replay_buffer and getattr(self.model, "replay_buffer", None):
+                    atomic_save_replay_buffer(self.model, path)
+            return True
+
+    return AtomicCheckpointCallback(*args, **kwargs)
+
+
+def success_first_eval_callback(eval_env, n_eval_episodes: int, eval_freq: int, log_path: str,
+                                on_new_best):
+    """SB3's ``EvalCallback``, choosing the best model by success rate first, mean return
+    second, and rewinding a replayed suite before each evaluation, so that every
+    evaluation walks the same episodes. ``on_new_best()`` saves the model."""
+    from stable_baselines3.common.callbacks import EvalCallback
+
+    class SuccessFirstEval(EvalCallback):
+        def __init__(self) -> None:
+            super().__init__(eval_env, n_eval_episodes=n_eval_episodes, eval_freq=eval_freq,
+                             log_path=log_path, best_model_save_path=None, deterministic=True)
+            self.best_key = (-np.inf, -np.inf)
+            self.eval_s = 0.0  # wall time spent in evaluations [s]
+
+        def selection_keys(self) -> list[tuple[float, float]]:
+            succ = self.evaluations_successes or [[0.0]] * len(self.evaluations_results)
+            return [(float(np.mean(s)), float(np.mean(r)))
+                    for s, r in zip(succ, self.evaluations_results, strict=True)]
+
+        def _on_step(self) -> bool:
+            due = self.eval_freq > 0 and self.n_calls % self.eval_freq == 0
+            if due and self.eval_env.has_attr("rewind"):
+                self.eval_env.env_method("rewind")
+            n = len(self.evaluations_results)
+            t0 = time.perf_counter()
+            cont = super()._on_step()
+            if len(self.evaluations_results) > n:
+                self.eval_s += time.perf_counter() - t0
+                key = self.selection_keys()[-1]
+                self.logger.record("eval/selection_success", key[0])
+                if key > self.best_key:
+                    self.best_key = key
+                    on_new_best()
+            return cont
+
+    return SuccessFirstEval()
+
+
+def time_shares_callback(eval_cb):
+    """Where a run's wall time goes, measured as it runs:
+
+    - ``env_s``: inside the training envs' ``step`` and ``reset`` (the simulation; read from
+      each env's ``SimClock``, summed over envs);
+    - ``eval_s``: the evaluations (``eval_cb``), their simulation included;
+    - ``update_s``: between rollouts, the learner's own work (gradient updates, logging);
+    - ``glue_s``: the rest of the rollouts (forward passes, normalization, buffers, callbacks),
+      known exactly when the training env runs in this process (one env).
+
+    ``shares()`` gives them with ``learner_share``, the fraction of the wall time that is not
+    the training envs' simulation."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class TimeShares(BaseCallback):
+        def __init__(self) -> None:
+            super().__init__()
+            self.rollout_s = self.update_s = 0.0
+            self._t_start = self._t_end = self._t0 = None
+            self._env_s0 = None
+            self.env_s = 0.0
+
+        def _on_training_start(self) -> None:
+            self._t0 = time.perf_counter()
+            self._env_s0 = self._env_clock()
+
+        def _env_clock(self) -> float:
+            try:
+                return float(sum(self.training_env.get_attr("sim_seconds")))
+            except (AttributeError, EOFError, BrokenPipeError, OSError):
+                return 0.0
+
+        def _on_rollout_start(self) -> None:
+            now = time.perf_counter()
+            if self._t_end is not None:
+                self.update_s += now - self._t_end
+            self._t_start = now
+
+        def _on_rollout_end(self) -> None:
+            self._t_end = time.perf_counter()
+            self.rollout_s += self._t_end - self._t_start
+            self.env_s = self._env_clock() - (self._env_s0 or 0.0)
+
+        def _on_step(self) -> bool:
+            return True
+
+        def shares(self) -> dict:
+            wall = (time.perf_counter() - self._t0) if self._t0 is not None else 0.0
+            n_envs = self.training_env.num_envs if self.training_env is not None else 1
+            glue = self.rollout_s - eval_cb.eval_s - self.env_s if n_envs == 1 else None
+            return dict(wall_s=wall, env_s=self.env_s, eval_s=eval_cb.eval_s,
+                        update_s=self.update_s, glue_s=glue, rollout_s=self.rollout_s,
+                        learner_share=(1.0 - self.env_s / wall) if wall > 0 and n_envs == 1
+                        else None)
+
+    return TimeShares()
+
+
+def progress_log_callback(every_s: float, eval_cb, total: int):
+    """A callback that prints a progress line every ``every_s`` seconds and after each
+    evaluation: steps done of ``total``, steps/s since start-up and the latest evaluation.
+
+    For logs, CI and ``nohup``, where a progress bar is not drawn. Steps/s is measured from
+    the end of the first rollout, so worker start-up and the first compilation do not count.
+    """
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class ProgressLog(BaseCallback):
+        def _on_training_start(self) -> None:
+            self._t_start = self._t_last = time.time()
+            self._warm = None  # (time, steps) at the end of the first rollout
+            self._n_evals = len(eval_cb.evaluations_timesteps)
+
+        def _on_rollout_end(self) -> None:
+            if self._warm is None:
+                self._warm = (time.time(), self.num_timesteps)
+
+        def _on_step(self) -> bool:
+            now = time.time()
+            new_eval = len(eval_cb.evaluations_timesteps) > self._n_evals
+            if new_eval or now - self._t_last >= every_s:
+                self._n_evals = len(eval_cb.evaluations_timesteps)
+                self._t_last = now
+                print(self.line(now), flush=True)
+            return True
+
+        def line(self, now: float) -> str:
+            done = self.num_timesteps
+            text = f"steps {done:,}/{total:,} ({100 * done / max(total, 1):.0f}%)"
+            if self._warm is not None and now > self._warm[0] and done > self._warm[1]:
+                rate = (done - self._warm[1]) / (now - self._warm[0])
+                text += f", {rate:.0f} steps/s, about {(total - done) / rate / 60:.0f} min left"
+            else:
+                text += f", starting up ({now - self._t_start:.0f} s)"
+            if eval_cb.evaluations_timesteps:
+                res = eval_cb.evaluations_results[-1]
+                text += (f", eval at {eval_cb.evaluations_timesteps[-1]:,}: return "
+                         f"{np.mean(res):.1f} +/- {np.std(res):.1f}")
+            return text
+
+    return ProgressLog()

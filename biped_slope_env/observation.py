@@ -1,0 +1,153 @@
+"""What the policy observes: the layout of ``BipedSlope-v0``'s observation, and its writer.
+
+Only what the robot knows goes in: encoders, touch sensors, the gait state, the controller's
+own estimates and tracking errors, and the gains in force. Never the true slope or any other
+world state of the simulator. The layout is declared once, as ``(name, length)`` fields laid
+end to end; the structures, sizes and slices are derived from it, and ``write`` fills each
+field by name. Two optional tails follow the base fields: what the controller itself knows
+(``controller_obs``) and what the last gait step taught it (``step_obs``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .params import TUNABLE_GAINS
+
+__all__ = ["OBSERVATION_FIELDS", "CONTROLLER_OBSERVATION_FIELDS", "STEP_OBSERVATION_FIELDS",
+           "OBSERVATION_STRUCTURE", "CONTROLLER_OBSERVATION_STRUCTURE",
+           "STEP_OBSERVATION_STRUCTURE", "OBS_SIZE", "CONTROLLER_OBS_SIZE", "STEP_OBS_SIZE",
+           "observation_field", "observation_size", "StepSummary", "write"]
+
+
+def _layout(fields: tuple[tuple[str, int], ...], start: int = 0) -> dict[str, tuple[int, int]]:
+    """name -> (first index, length) of fields laid end to end from ``start``."""
+    out, i = {}, start
+    for name, n in fields:
+        out[name] = (i, n)
+        i += n
+    return out
+
+
+OBSERVATION_FIELDS = (
+    ("joint_angles_rad", 6),  # encoders, physical order L hip, knee, ankle, R hip, knee, ankle
+    ("joint_velocities_rad_s", 6),
+    ("touch", 4),  # 1.0 when on: L toe, L heel, R toe, R heel
+    ("support_leg", 1),  # 0 left, 1 right
+    ("phase", 4),  # one-hot: settle, swing, arc (toe/heel contact), double support
+    ("swing_clock", 1),  # time into the swing / T
+    ("slope_estimate_rad", 1),  # the controller's estimate of the support plane
+    ("tip_error_m", 2),  # swing-tip reference - response (x, y), controller's frame
+    ("cog_error_m", 2),  # COG target - response (x, y)
+    ("torso_error_rad", 1),  # θ3^d - θ3
+    ("foot_error_rad", 1),  # θ6^d - θ6
+    ("gains_log_ratio", len(TUNABLE_GAINS)),  # log_r(gain / hand-tuned) in force (= last action)
+)
+OBSERVATION_STRUCTURE = _layout(OBSERVATION_FIELDS)
+OBS_SIZE = sum(n for _, n in OBSERVATION_FIELDS)
+# controller_obs=True: what the controller itself knows beyond that
+CONTROLLER_OBSERVATION_FIELDS = (
+    ("step_period_s", 1),  # the controller's own gait period T [s]
+    ("dob_disturbance", 6),  # the DOB's disturbance estimates / torque limits
+)
+CONTROLLER_OBSERVATION_STRUCTURE = _layout(CONTROLLER_OBSERVATION_FIELDS, OBS_SIZE)
+CONTROLLER_OBS_SIZE = OBS_SIZE + sum(n for _, n in CONTROLLER_OBSERVATION_FIELDS)
+# step_obs=True (needs controller_obs): what the controller learned over its last step
+STEP_OBSERVATION_FIELDS = (
+    ("last_contact", 3),  # one-hot: how the last landing first touched (flat, toe, heel)
+    ("last_arc_blocked", 1),  # 1.0 if its arc was blocked (a straddled ridge)
+    ("last_replaced", 1),  # 1.0 if the foot was lifted and re-placed
+    ("estimate_change_rad", 1),  # the slope estimate's change at the last landing
+    ("step_torso_rms_rad", 1),  # RMS of the torso angle error over the last step
+    ("step_cog_rms_m", 1),  # RMS of the COG error (x and y) over the last step
+    ("step_dob_mean", 6),  # the DOB's estimates / torque limits, averaged over the last step
+    ("course_progress", 1),  # steps landed / course steps
+)
+STEP_OBSERVATION_STRUCTURE = _layout(STEP_OBSERVATION_FIELDS, CONTROLLER_OBS_SIZE)
+STEP_OBS_SIZE = CONTROLLER_OBS_SIZE + sum(n for _, n in STEP_OBSERVATION_FIELDS)
+_SLICES = {name: slice(i, i + n) for name, (i, n) in
+           (OBSERVATION_STRUCTURE | CONTROLLER_OBSERVATION_STRUCTURE
+            | STEP_OBSERVATION_STRUCTURE).items()}
+_CONTACTS = ("flat", "toe", "heel")
+
+
+def observation_field(obs: np.ndarray, name: str) -> np.ndarray:
+    """One named field of an observation (any of the three structures)."""
+    return obs[..., _SLICES[name]]
+
+
+def observation_size(controller_obs: bool, step_obs: bool) -> int:
+    return STEP_OBS_SIZE if step_obs else CONTROLLER_OBS_SIZE if controller_obs else OBS_SIZE
+
+
+class StepSummary:
+    """Sums over the current gait step for ``step_obs``; at a landing they become the last
+    step's, and the slope estimate's change at that landing is kept."""
+
+    def __init__(self) -> None:
+        self.current = np.zeros(9)  # n, Σ torso², Σ |COG|², Σ dob (6)
+        self.last = np.zeros(9)
+        self.steps = 0
+        self.alpha_prev = self.alpha_change = 0.0
+
+    def add(self, walker, errors) -> None:
+        """One decision period's end state (``errors``: ``walker.tracking_errors()``)."""
+        acc = self.current
+        acc[0] += 1.0
+        acc[1] += errors[4] * errors[4]
+        acc[2] += errors[2] * errors[2] + errors[3] * errors[3]
+        acc[3:9] += walker.dob.tau_hat / walker.dob.limits
+        if len(walker.records) > self.steps:
+            self.steps = len(walker.records)
+            self.last[:] = acc
+            acc[:] = 0.0
+            self.alpha_change = walker.alpha - self.alpha_prev
+            self.alpha_prev = walker.alpha
+
+
+def write(o: np.ndarray, sim, action: np.ndarray, controller_obs: bool,
+          summary: StepSummary | None, course_steps: int) -> np.ndarray:
+    """Fill ``o`` from what the robot senses and its controller believes; return a copy.
+
+    ``sim`` is the running ``run.Simulation`` (its sensors as the controller read them, noise
+    included), ``action`` the residual in force; ``summary`` is given for ``step_obs``.
+    """
+    w, f = sim.walker, _SLICES
+    q, qd, touch = sim.sensor_readings()
+    o[f["joint_angles_rad"]] = q
+    o[f["joint_velocities_rad_s"]] = qd
+    o[f["touch"]] = touch > w.touch_threshold
+    o[f["support_leg"]] = w.support
+    phase = o[f["phase"]]
+    phase[:] = 0.0
+    phase[int(w.phase)] = 1.0
+    o[f["swing_clock"]] = w.swing_clock
+    o[f["slope_estimate_rad"]] = w.alpha
+    e = w.tracking_errors()
+    o[f["tip_error_m"]] = e[0:2]
+    o[f["cog_error_m"]] = e[2:4]
+    o[f["torso_error_rad"]] = e[4]
+    o[f["foot_error_rad"]] = e[5]
+    o[f["gains_log_ratio"]] = action
+    if controller_obs:
+        o[f["step_period_s"]] = w.params.gait.T_s
+        o[f["dob_disturbance"]] = w.dob.tau_hat / w.dob.limits
+    if summary is not None:
+        last, n = summary.last, max(summary.last[0], 1.0)
+        rec = w.records[-1] if w.records else None
+        contact = o[f["last_contact"]]
+        contact[:] = 0.0
+        if rec is not None:
+            contact[_CONTACTS.index(rec.first_contact)] = 1.0
+        o[f["last_arc_blocked"]] = float(rec.arc_blocked) if rec else 0.0
+        o[f["last_replaced"]] = float(rec.replaced) if rec else 0.0
+        o[f["estimate_change_rad"]] = summary.alpha_change
+        o[f["step_torso_rms_rad"]] = math.sqrt(last[1] / n)
+        o[f["step_cog_rms_m"]] = math.sqrt(last[2] / n)
+        o[f["step_dob_mean"]] = last[3:9] / n
+        o[f["course_progress"]] = len(w.records) / course_steps
+    if not np.all(np.isfinite(o)):
+        np.nan_to_num(o, copy=False, nan=0.0, posinf=0.0, neginf=0.0)
+    return o.copy()
