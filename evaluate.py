@@ -1,58 +1,30 @@
 """Benchmark policies against the hand-tuned controller over slope sets, on identical episodes.
 
-    python evaluate.py --policy baseline --policy constant:models/constant.json \\
-        --policy models/ppo --slope-set paper --slope-set downhill --slope-set hard \\
-        --episodes 12 --seed 0 --workers 2 --out results/
+    python evaluate.py --policy baseline --policy constant:models/contenders/constant_strat.json \\
+        --policy models/ppo --slope-set val --workers 2 --out results/val
 
-Policies (``--policy``, repeatable):
-  baseline              the hand-tuned gains (zero residual)
-  constant:PATH         a fixed residual action from a JSON file (agents/constant.py)
-  schedule:PATH         gains interpolated over what the controller knows (its T, its slope
-                        estimate, its DOB) from a JSON table (agents/schedule.py), e.g.
-                        models/schedules/rule_T2.json
-  PATH                  an SB3 PPO run folder (best_model.zip or model.zip, with its
-                        VecNormalize statistics beside it) or a model .zip
-  sweep:DIR             every trial of a sweep gathered by sweep.py (its sweep.json)
-Loading an SB3 model unpickles it and runs its code: load only files you trust.
+Policies (--policy, repeatable; the first is the one under test, compared with every other):
+  baseline              the hand-tuned gains (the zero action)
+  constant:PATH         a fixed residual action from a JSON file (models/contenders/)
+  schedule:PATH         gains interpolated over what the controller knows (its T, slope
+                        estimate, DOB) from a JSON table, e.g. models/contenders/rule_T2.json
+  PATH                  a train.py run folder or an SB3 model .zip (its statistics, base gains
+                        and observation settings come with it; loading unpickles: trust it)
+  sweep:DIR             every trial of a sweep gathered by sweep.py
 
-Ground (``--slope-set`` and ``--terrain``, repeatable; default: paper): named sets
-(flat, paper, uphill, downhill, mixed, steep, test, train, hard), the stratified suites or a
-custom ground "x_start:angle_deg,..." e.g. "0.3:9.5,1.1:-4". Every policy runs the same seeded
-episodes. The stratified suites (biped_slope_env/benchmark/stratified.py) cross distinct draws
-of T, payload and friction with seven terrain families, 42 cells, plus courses whose ground and
-payload change mid-course; their episodes are fixed by their own seeds (--episodes, --seed and
---exact do not apply):
-  val       150 episodes (3 per cell, 12 change courses, 12 friction-patch courses): model
-            selection, and nothing else
-  val_changing  96 episodes (48 change courses, 48 friction-patch courses): selection where
-            ground, load or friction change mid-course (val has 24 such courses)
-  heldout   270 episodes (5 per cell, 30 change courses, 30 friction-patch courses): reported
-            once per shipped policy
-Their results add the success rate's stratified bootstrap interval, a per-cell table and
-paired differences with bootstrap intervals (docs/statistics.md).
-Each episode draws its own nuisances (the slopes' start and angle jittered by up to 2 cm and
-0.5 deg, friction 0.8-1.2; biped_slope_env.benchmark.PERTURBATION), so that
-repeated episodes are independent and the confidence intervals hold; --exact walks the grounds
-as given (the paper's own case: --slope-set paper --exact). A course is --steps steps long
-(default 10, about 1.0 m); a warning names any segment that starts beyond its reach.
-``--condition NAME=VALUE`` (repeatable) fixes a task condition for every episode, named sets
-and custom grounds alike (``--condition step_period_s=1.2 --condition payload_kg=3``); the
-conditions of every episode are in episodes.json.
+Ground (--slope-set and --terrain, repeatable; default: paper): the named sets (flat, paper,
+uphill, downhill, mixed, steep, test, train, hard), whose episodes each draw their own
+nuisances (slope start +-2 cm, angle +-0.5 deg, friction 0.8-1.2; --exact walks the grounds as
+given), a custom ground "x_start:angle_deg,...", or a fixed stratified suite (val, val_changing,
+heldout: defined by their own seeds; --episodes, --seed, --exact and --steps do not apply to
+them). --condition NAME=VALUE fixes a task condition for every episode. docs/benchmark.md
+describes the suites and the statistics.
 
-Written to --out (each file atomically):
-  results.json    per policy and set: success rate (walked the course without falling) with a
-                  95% Wilson interval, distance, slope-estimate error, COG and torso RMS, energy
-                  and return, each with its 95% half-width; the gains used; every episode's
-                  record; paired comparisons with every other policy on the same episodes
-  results.csv     the same rows without the records (success_ci95_low/high; <metric>_ci95 is
-                  the half-width of the 95% t interval)
-  results.md      the rows, the paired comparisons against the first policy (won/lost, the
-                  success difference with its paired bootstrap interval, exact McNemar p and
-                  Holm-adjusted p) and, on stratified suites, the per-cell successes
-  episodes.json   every episode: policy, set, terrain, conditions, seed and scores
-  manifest.json   the command line, seed, package versions, git commit and date
-  comparison.png, timeseries_<policy>.png, stick_<policy>.png   plots (not with --no-plots)
-  episode.mp4     with --video
+Written to --out (each file atomically): results.json, results.csv and results.md (success
+rates with intervals, the other metrics with theirs, paired comparisons against the first
+policy, per-cell tables on the stratified suites), episodes.json (every episode), manifest.json
+(command, versions, commit, date), plots (not with --no-plots) and episode.mp4 (--video).
+Ctrl-C stops the workers, keeps the finished episodes in episodes.partial.json, exits 130.
 """
 
 from __future__ import annotations

@@ -120,7 +120,7 @@ def _prepare(args) -> dict:
     import gymnasium as gym
 
     import biped_slope_env  # noqa: F401  (registers BipedSlope-v0)
-    from agents.policies import load_gains
+    from agents.policies.gains import load_gains
     from biped_slope_env.benchmark.suite_env import suite_course_steps
     from biped_slope_env.benchmark.suites import suite
 
@@ -171,7 +171,7 @@ def _prepare(args) -> dict:
 
 def _init_from(run: str, base_path: str | None, cfg: dict):
     """(model, vecnormalize) of the run a warm start begins from, checked against this one."""
-    from agents.policies import load_gains
+    from agents.policies.gains import load_gains
     from agents.policies.sb3 import OFFSET_FILE
 
     folder = pathlib.Path(run)

@@ -6,7 +6,8 @@
   against the full control tick measured in the same run (the env's own overhead);
 - SubprocVecEnv throughput with 1 and 2 worker processes;
 - evaluate.py episodes per second with --workers 1 and 2 (paper case);
-- PPO training fps (train.py with agents/ppo.yml and 2 envs, two rollouts of 1024 x 2 steps).
+- PPO training fps (train.py with agents/configs/ppo.yml and 2 envs, two rollouts of 1024 x 2
+steps).
 
 Every throughput is also printed as a ratio to a bare ``mj_step`` C loop of the same model
 measured in the same run (``bench_tick.bare_mj_step``), in ticks of 0.5 ms. Medians of

@@ -174,7 +174,7 @@ class BipedSlopeEnv(gym.Env):
     | step_obs | False | also append what the last step taught (``STEP_OBSERVATION_FIELDS``) |
     | decision | "period" | "period", "step" (at each landing) or "arc" (also at an arc's start) |
     | terminate_on_success | False | a completed course is terminated, not truncated |
-    | render_mode | None | "rgb_array" or "human" |
+    | render_mode | None | "rgb_array", or "human" where a display is set |
     | width, height | 640, 360 | rendered frame size |
 
     ## Version history

@@ -83,8 +83,8 @@ class RobotParams:
     touch_threshold_n: float = 2.0
     # ... and a sensor changes state only once its reading has disagreed with it this long [s]
     # (0: the raw reading). Against force noise: 0.5 N of it gives single-tick spikes over the
-    # threshold that the controller takes for landings; 2 ms removes them (README, "Sensor
-    # noise"). Off by default, which keeps the published results (issue 4) reproducible.
+    # threshold that the controller takes for landings; 2 ms removes them (docs/controller.md,
+    # "Sensor noise"). Off by default: the benchmark's sensors are exact.
     touch_debounce_s: float = 0.0
 
     def __post_init__(self) -> None:

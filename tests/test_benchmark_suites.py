@@ -1,4 +1,4 @@
-"""The stratified suites (issue 14): their roles, their cells, and what reaches the plant."""
+"""The stratified suites: their roles, their cells, and what reaches the plant."""
 
 import json
 from collections import Counter
@@ -266,15 +266,18 @@ def test_training_can_draw_the_fast_gaits_more_often_without_changing_the_defaul
     env.close()
 
 
-def test_the_shipped_policy_walks_where_the_best_fixed_gains_fall():
-    """``models/ppo``, loaded as ``evaluate.py`` loads it (its VecNormalize statistics, action
-    offset and observation settings), walks a ``val`` ridge at T = 2.76 s with a 4 kg payload
-    on which the best constant falls at step 7 (``results/val_rc234`` and
-    ``results/val_now`` in the README's issue-15 section; the 30k seed shipped before walked it
-    too): the shipped file is the policy the README reports."""
-    spec = next(s for s in stratified_suite("val") if s.seed == 1138075508)
-    assert spec.cell == "ridge|T2.3-3.0|2.5-5kg"
-    ppo = run_job(("models/ppo", spec, False, False))
-    best = run_job(("constant:models/contenders/constant_strat.json", spec, False, False))
-    assert ppo["success"] and ppo["steps"] == 14
-    assert not best["success"] and best["steps"] == 7
+def test_the_shipped_policy_walks_val_as_recorded():
+    """``models/ppo``, loaded as ``evaluate.py`` loads it (its statistics, its base gains and its
+    observation settings), walks a spread dozen of ``val``'s episodes (changing courses among
+    them) exactly as its recorded outcomes say (``docs/data/outcomes.json``, the episodes the
+    docs' tables count): the shipped files are the policy the docs report."""
+    recorded = {r["seed"]: r for r in json.loads(open("docs/data/outcomes.json").read())
+                if r["policy"] == "ppo:residual_change_s2/best_model" and r["slope_set"] == "val"}
+    val = stratified_suite("val")
+    assert len(recorded) == len(val) == 150
+    subset = train.eval_subset(val, 12)
+    assert {s.cell for s in subset} >= {"change", "patch"}
+    walked = [run_job(("models/ppo", spec, False, False)) for spec in subset]
+    assert [(w["success"], w["steps"]) for w in walked] == \
+        [(recorded[s.seed]["success"], recorded[s.seed]["steps"]) for s in subset]
+    assert 0 < sum(w["success"] for w in walked) < len(walked)  # a subset that discriminates

@@ -93,8 +93,8 @@ def test_pools_and_vector_envs_never_fork():
 
 
 def test_evaluate_with_two_workers_and_two_sb3_models_finishes(tmp_path):
-    """The shape that hung (issue 11): the parent loads SB3 models (torch threads running),
-    then starts the worker pool."""
+    """The shape that can deadlock a forked pool: the parent loads SB3 models (torch threads
+    running), then starts the worker pool."""
     import gymnasium as gym
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import DummyVecEnv

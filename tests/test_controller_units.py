@@ -46,6 +46,24 @@ def test_views_are_the_declared_blocks(block, views, extra):
     layout.check_views(block, views, extra)
 
 
+def test_a_views_function_that_misses_its_declaration_is_named():
+    """A views function whose field starts one entry late, or copies, is a ``LayoutError``
+    naming the block and the field (not a bare assertion, gone under ``python -O``)."""
+    block = layout.Block("Two", ("a", 2), ("b", (2, 2)))
+
+    def shifted(buf):
+        return block.Views(buf[1:3], buf[2:6].reshape(2, 2))
+
+    def copied(buf):
+        return block.Views(buf[0:2], buf[2:6].reshape(2, 2).copy())
+
+    layout.check_views(block, lambda buf: block.Views(buf[0:2], buf[2:6].reshape(2, 2)))
+    with pytest.raises(layout.LayoutError, match=r"Two\.a: not entries 0 to 1"):
+        layout.check_views(block, shifted)
+    with pytest.raises(layout.LayoutError, match=r"Two\.b: a copy"):
+        layout.check_views(block, copied)
+
+
 def test_a_gain_is_followed_by_name_from_params_to_the_workspace():
     names = [f.name for f in dataclasses.fields(Gains)]
     assert [g.name for g in Gain] == [n for n in names if n != "dob_cutoff_rad_s"]

@@ -341,3 +341,11 @@ def test_step_obs_says_what_the_last_step_taught():
         env.unwrapped.sim.walker.alpha, abs=1e-9)  # from 0 on the flat start
     with pytest.raises(ValueError, match="step_obs"):
         gym.make("BipedSlope-v0", step_obs=True)  # needs controller_obs
+
+
+def test_the_environment_page_is_the_docstring_rendered():
+    """``docs/environment.md`` is ``python -m biped_slope_env.reference``'s output: the env's
+    tables have one copy, its docstring."""
+    from biped_slope_env.reference import environment_markdown
+
+    assert (ROOT / "docs" / "environment.md").read_text() == environment_markdown()

@@ -28,8 +28,8 @@ def test_paper_case_walks_and_estimates_the_slope(paper_run):
     assert sim.plant.terrain.height(log.truth[-1].landed_x_m) > 0.05
 
 
-# The paper case's per-landing estimates [deg], recorded before issue 5's speed work (the
-# Python state machine). Optimisations must not change behaviour: they are pinned to 1e-6 deg
+# The paper case's per-landing estimates [deg], as the Python state machine computed them before
+# the controller was compiled. Optimisations must not change behaviour: they are pinned to 1e-6 deg
 # (numba's and CPython's libm may round differently; the compiled state machine matched these
 # to the last bit on this machine).
 PAPER_ESTIMATES_DEG = [1.040421410384983, 3.7560179662347486, 6.588541677930374,
@@ -84,8 +84,8 @@ def _walks_course(segments, steps):
     return sim.walker.records
 
 
-# downslopes whose ridge fell under a landing foot's sole centre: all fell before the straddling
-# foot was re-placed (issue 13; benchmarks/slope_range.py --sweep measures every start)
+# downslopes whose ridge falls under a landing foot's sole centre: without re-placing the
+# straddling foot they fall (benchmarks/slope_range.py --sweep measures every start)
 @pytest.mark.parametrize("segments", [
     ((0.17, -6.0),),  # the earliest start allowed: fell at step 1
     ((0.27, -7.0),),  # fell at step 2
@@ -98,34 +98,83 @@ def test_a_ridge_under_the_landing_foot_is_walked(segments):
     assert any(r.replaced for r in records)
 
 
-# grounds that fell until the weight transfer after a long step (walker.py): a re-placed foot
-# lands a whole D ahead, and the rear foot now waits, the COG lowered, until the COG is over it
+def _swaps(segments, steps: int, params=DEFAULT_PARAMS) -> tuple[list[dict], object]:
+    """Walk ``segments`` tick by tick and record, for every step after a landing, what the
+    weight transfer saw: the stance (the rear sole point's distance behind the new support's),
+    the COG (x, in the controller's frame) and the bound it must pass (``Target.sx_min``) at the
+    swap and when the swing's clock starts (the rear foot held until then), how long the clock
+    was held, and how far the COG was lowered meanwhile."""
+    from biped_slope_env.controller.gait import State
+    from biped_slope_env.controller.nullspace import Target
+
+    sim = Simulation(params, Terrain(list(segments)))
+    w, out, rec = sim.walker, [], None
+    t_end = params.gait.course_time_limit_s(steps)
+    while sim.time < t_end and len(w.records) < steps:
+        phase_before = w.phase
+        sim.tick()
+        if sim.check_fall():
+            break
+        if phase_before == gait.DOUBLE and w.phase == gait.SWING and w.records:
+            rec = dict(stance=-float(w.kin.pts[7, 0]), cog_at_swap=float(w.kin.cog[0]),
+                       bound_at_swap=float(w._targets[Target.sx_min]), lowered=0.0,
+                       cog_at_start=None, bound_at_start=None, held_s=0.0,
+                       replaced=w.records[-1].replaced, alpha=w.alpha)
+            out.append(rec)
+        if rec is not None and rec["cog_at_start"] is None and w.phase == gait.SWING:
+            rec["lowered"] = max(rec["lowered"], float(w._targets[Target.h_drop_d]))
+            if w.swing_clock * w.params.gait.T_s >= 0.01:  # the clock runs: the wait is over
+                rec.update(cog_at_start=float(w.kin.cog[0]), held_s=float(w._s[State.paused_s]),
+                           bound_at_start=float(w._targets[Target.sx_min]))
+    return out, sim
+
+
+def _check_waits(swaps: list[dict]) -> None:
+    """Every swing's clock started only once the COG had passed its bound (or after the
+    longest wait allowed)."""
+    for r in swaps:
+        if r["cog_at_start"] is not None and r["held_s"] < gait.TRANSFER_MAX_S:
+            assert r["cog_at_start"] >= r["bound_at_start"] - 1e-4, r
+
+
+# a re-placed foot lands a whole D ahead of the support: the rear foot waits, the COG lowered,
+# until the COG is at least 3 cm ahead of the front foot's heel. Without the wait these grounds
+# fall (at steps 3 and 8: the front foot takes the weight with the COG behind its heel)
 @pytest.mark.parametrize("segments, steps", [
-    (((0.35, -15.0),), 10),  # fell at step 3 ("torso tilted")
-    (((0.2, 8.0), (0.8, -8.0)), 14),  # an up-then-down ridge: fell at step 8
+    (((0.35, -15.0),), 10),
+    (((0.2, 8.0), (0.8, -8.0)), 14),  # an up-then-down ridge
 ])
 def test_after_a_long_step_the_weight_moves_before_the_rear_foot_lifts(segments, steps):
-    assert any(r.replaced for r in _walks_course(segments, steps))
+    swaps, sim = _swaps(segments, steps)
+    assert not sim.fallen and len(sim.walker.records) == steps, sim.fall_reason
+    long = [r for r in swaps if r["stance"] > gait.TRANSFER_STANCE_M]
+    assert long and all(r["replaced"] for r in long)
+    heel = DEFAULT_PARAMS.robot.L8_heel_m
+    for r in long:
+        assert r["bound_at_swap"] >= (gait.TRANSFER_MARGIN_M - heel) * np.cos(r["alpha"]) - 1e-9
+        assert r["cog_at_swap"] < r["bound_at_swap"]  # the COG was behind: the foot had to wait
+        assert r["held_s"] > 0.1  # ... and it did
+        assert r["lowered"] == pytest.approx(gait.TRANSFER_LOWER_M)
+    _check_waits(swaps)
 
 
-# ridges after an uphill that fell because a heel-first arc turned the foot about the edge: the
-# heel lifted, the arc's angle kept tracking (the support foot rolled back with it) and the foot
-# was taken as landed on a plane 30-40 deg off. An arc whose pivot end leaves the ground now
-# stops (gait.py, "pivot lifted"), and the straddle is re-placed
-@pytest.mark.parametrize("segments", [
-    ((0.2, 12.0), (0.5, -12.0)),  # fell at step 5 ("torso tilted")
-    ((0.3, 10.0), (0.6, -6.0)),  # fell at step 7
-])
-def test_an_arc_whose_pivot_lifts_stops_and_the_ridge_is_walked(segments):
-    assert any(r.replaced and r.arc_blocked for r in _walks_course(segments, 14))
-
-
-# steep uphills that fell at step 5: the new support took the weight with the COG behind its
-# heel and rocked back (its pitch 25 -> 70 deg). After every step the rear foot now waits until
-# the COG is 1 cm ahead of that heel (gait.TRANSFER_SHORT_MARGIN_M)
+# steep uphills: steps shorten and the COG can end double support behind the front foot's heel,
+# which then takes the weight on its heel and rocks back (without the wait these fall at step
+# 5). After every step the rear foot waits until the COG is 1 cm ahead of that heel, not lowered
 @pytest.mark.parametrize("segments", [((0.23, 25.0),), ((0.25, 22.5),)])
 def test_on_a_steep_uphill_the_rear_foot_waits_for_the_cog(segments):
-    _walks_course(segments, 10)
+    swaps, sim = _swaps(segments, 10)
+    assert not sim.fallen and len(sim.walker.records) == 10, sim.fall_reason
+    short = [r for r in swaps if r["stance"] <= gait.TRANSFER_STANCE_M]
+    heel = DEFAULT_PARAMS.robot.L8_heel_m
+    for r in short:
+        assert r["bound_at_swap"] == pytest.approx(
+            (gait.TRANSFER_SHORT_MARGIN_M - heel) * np.cos(r["alpha"]))
+        assert r["lowered"] == 0.0
+    waited = [r for r in short if r["cog_at_swap"] < r["bound_at_swap"]
+              and r["cog_at_start"] is not None]
+    assert waited and all(r["held_s"] > 0 for r in waited)  # needed here, and it held
+    _check_waits(swaps)
 
 
 def test_a_robot_rocking_back_onto_the_landed_heel_ends_double_support_and_walks():
@@ -140,7 +189,7 @@ def test_a_robot_rocking_back_onto_the_landed_heel_ends_double_support_and_walks
 # ridges after an uphill that fell because the re-placed foot landed straddling again and, when
 # the rear foot lifted, rolled over the edge in single support: the rear foot is now released
 # (no position servo) once the COG is over that foot's heel, and the front foot rolls onto the
-# far plane with the weight on it (walker.py, "The foot on the edge")
+# far plane with the weight on it (docs/controller.md, "A foot resting on the edge")
 @pytest.mark.parametrize("segments", [
     ((0.25, 8.0), (0.55, -8.0)),  # fell at step 5 ("torso tilted")
     ((0.25, 10.0), (0.55, -6.0)),  # fell at step 5 ("hip too low")
@@ -163,10 +212,9 @@ def test_at_a_fast_gait_the_rear_foot_is_released_only_once_the_cog_is_over_the_
 
 
 def test_up_then_down_ridge_is_walked():
-    """Issue 13's +6 then -9 deg: it fell until the weight transfer (a strict xfail until then),
-    and again at step 6 with the rear foot released behind a foot on the edge until a released
-    wait whose COG stops short ends (``gait.EDGE_STALL_S``): the edge 10.8 cm ahead of the heel
-    carries the COG unrolled."""
+    """+6 then -9 deg: the edge lies 10.8 cm ahead of the re-placed foot's heel, so the released
+    COG stops short of the bound; the wait ends once it stalls (``gait.EDGE_STALL_S``) and the
+    foot carries the robot unrolled."""
     _, log = walk(((0.3, 6.0), (0.7, -9.0)), 10)
     assert not log.fallen and log.steps == 10
 

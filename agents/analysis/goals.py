@@ -1,10 +1,10 @@
-"""Issue 15's four goals, checked for one policy on heldout.
+"""The four goals of a learned policy on a held-out suite, checked for one policy.
 
     python -m agents.analysis.goals results/heldout/episodes.json [more episodes.json ...] \\
         --policy ppo:ppo/best_model --oracle results/oracle/oracle.json
 
 The policy under test (its name in the episodes files) against every other policy in them
-(the contenders) and the per-cell oracle (``agents/oracle.py``), on the same episodes:
+(the contenders) and the per-cell oracle (``agents.search.oracle``), on the same episodes:
 
 1. **beats each contender**: the paired success difference with its bootstrap 95% interval
    (within cells); met when the interval excludes zero from above;
@@ -18,13 +18,13 @@ The policy under test (its name in the episodes files) against every other polic
 4. **beats the oracle on the change courses** (cells ``change`` and ``patch``): the paired
    difference within those cells, with its interval, and beside it the smallest difference an
    interval could show there at the pair's own discordance (``stats.detectable_difference``):
-   on ``heldout``'s 60 such courses about 6 courses (session 33).
+   on ``heldout``'s 60 such courses about 6 courses.
 
 With ``--no-oracle`` (its ``oracle.json`` is not at hand; it takes hours to search again),
 goals 1 and 2 are checked on the policy's own heldout episodes, goals 3 and 4 are reported as
 not computed, and the change and patch courses are compared with each contender instead.
 
-Every number is descriptive of one heldout run; the claims the README makes follow
+Every number is descriptive of one heldout run; the claims made from it follow
 ``docs/statistics.md`` (one primary comparison per contender, the rest Holm-corrected).
 """
 
@@ -108,7 +108,7 @@ def markdown(r: dict) -> str:
     def ci(d):
         return f"{d[0]:+.3f} [{d[1]:+.3f}, {d[2]:+.3f}]"
 
-    lines = [f"Goals of issue 15 for {r['policy']} (heldout success {r['success']:.3f}):", "",
+    lines = [f"Goals for {r['policy']} (heldout success {r['success']:.3f}):", "",
              "1. Beats each contender (paired difference, 95% interval within cells):", ""]
     for name, c in r["contenders"].items():
         lines.append(f"   - {name} ({c['success']:.3f}): {ci(c['diff'])}: "

@@ -22,6 +22,7 @@ from biped_slope_env.benchmark import EpisodeSpec, run_policy_episode
 
 from .baseline import BaselinePolicy
 from .constant import ConstantPolicy
+from .gains import load_gains
 from .sb3 import PolicyError, SB3Policy
 from .schedule import SchedulePolicy
 
@@ -42,21 +43,6 @@ def expand_specs(specs: list[str]) -> list[str]:
         except FileNotFoundError:
             raise PolicyError(f"{table}: no gathered sweep there (run sweep.py first)") from None
     return out
-
-
-def load_gains(path: str | pathlib.Path):
-    """A gains file, constant (``{"action": ...}``) or schedule (``{"inputs": ...}``), as a
-    policy: what a residual learner acts around (a config's ``action_offset``)."""
-    path = pathlib.Path(path)
-    try:
-        data = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise FileNotFoundError(f"{path}: no such gains file") from None
-    except json.JSONDecodeError as e:
-        raise ValueError(f"{path}: not a gains file ({e})") from None
-    if isinstance(data, dict) and "inputs" in data:
-        return SchedulePolicy.load(path)
-    return ConstantPolicy.load(path)
 
 
 @functools.lru_cache(maxsize=64)

@@ -122,7 +122,7 @@ class SB3Policy:
         self.base = None  # a residual run's base gains (train.py's action_offset)
         off = model_path.parent / OFFSET_FILE
         if off.exists():
-            from agents.policies import load_gains
+            from .gains import load_gains
 
             try:
                 self.base = load_gains(off)

@@ -4,7 +4,7 @@
     python -m agents.search --kind schedule --t-grid 1.0,2.0,3.0 \\
         --out models/contenders/searched_T.json
 
-What makes the result stand out from noise (issue 14):
+What makes the result stand out from noise:
 - **common random numbers on a fixed stratified set**: every candidate of every generation
   walks the same episodes, the ``train`` role of ``benchmark/stratified.py`` (one per cell and
   the change courses, ``--per-cell``/``--change``), so candidates differ by their gains only;
@@ -16,8 +16,9 @@ What makes the result stand out from noise (issue 14):
 
 Every generation is appended to ``<out>.progress.json`` (the search curve) and the optimiser's
 state to ``<out>.cma.pkl``; ``--resume`` continues an interrupted search from there.
-A constant is a residual action (``agents/constant.py``); a schedule interpolates one action
-per point of ``--t-grid`` over the controller's own gait period (``agents/schedule.py``).
+A constant is a residual action (``agents.policies.constant``); a schedule interpolates one
+action per point of ``--t-grid`` over the controller's own gait period
+(``agents.policies.schedule``).
 """
 
 from __future__ import annotations

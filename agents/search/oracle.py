@@ -1,73 +1,36 @@
 """The per-condition oracle: the best constant gains for each cell, found by searching on it.
 
-    python -m agents.search.oracle --pool models/constant.json --pool models/constant_strat.json \\
-        --progress models/constant_strat.progress.json --knots models/schedules/searched_T.json \\
-        --single models/constant.json --out results/oracle
+    python -m agents.search.oracle --pool models/contenders/constant.json \\
+        --pool models/contenders/constant_strat.json \\
+        --single models/contenders/constant_strat.json \\
+        --progress models/contenders/constant_strat.progress.json \\
+        --knots models/contenders/searched_T.json --round3 16 --out results/oracle
 
 A single constant must serve every cell; an oracle that knows the cell may pick a different
-constant for each. The gap between them is the *headroom* that any conditioning on what the
-controller knows (a schedule, a learned policy) could at most recover with constants. On the
-``change`` courses the oracle is the best constant for the whole changing course: what online
-tuning, and only online tuning, can beat.
+constant for each. The gap is the *headroom* that conditioning on what the controller knows (a
+schedule, a learned policy) could at most recover with constants; on the ``change`` and
+``patch`` courses the oracle is the best constant for the whole changing course, which only
+online tuning can beat. Per cell, on that cell's own fresh ``train``-role draws (never a val or
+heldout episode), with common random numbers:
 
-The search, per cell, on that cell's own fresh ``train``-role draws (never a val or heldout
-episode), with common random numbers (every candidate walks the same episodes):
+1. candidates: the hand-tuned gains, the ``--pool`` files, each generation's best of a search
+   (``--progress``), and each knot of a searched schedule (``--knots``);
+2. round 1: every candidate walks ``--round1`` episodes; round 2: the best ``--keep`` and
+   ``--perturb`` Gaussian perturbations of the winner walk ``--round2`` more;
+3. round 3 (``--round3 N``): the round-2 leaders (within ``--margin`` successes) and
+   ``--single`` walk N more; the pick has the most successes over rounds 2 and 3, ties to the
+   single constant, then to the mean return (``final_pick``);
+4. each pick, and ``--single``, walks its cell's ``heldout`` episodes.
 
-1. **candidates**: the hand-tuned gains (zero), the ``--pool`` files, each generation's best of
-   a search (``--progress``, from ``agents/search.py``), and each knot of a searched schedule
-   (``--knots``: the gains it found best at one T, a constant in its own right);
-2. **round 1**: every candidate walks ``--round1`` episodes of the cell;
-3. **round 2**: the best ``--keep`` of round 1 (most successes, then mean return) and
-   ``--perturb`` Gaussian perturbations of the round-1 winner (σ ``--sigma`` in action units)
-   walk ``--round2`` further episodes; the cell's pick is the best over both rounds' episodes
-   it walked (round-1 survivors have round1 + round2, perturbations round2 only: compared
-   on the round-2 episodes, which all of them walked).
-4. **round 3** (``--round3`` N > 0): the round-2 leaders (within ``--margin`` successes of the
-   best) and ``--single`` walk N further draws, the single constant also the round-2 draws if
-   round 1 dropped it; the pick has the most successes over rounds 2 and 3, and a tie goes to
-   the single constant, then to the mean return (``final_pick``). A two-round search's
-   ``search.json`` is extended, not redone;
-5. each pick walks its cell's ``heldout`` episodes; so does ``--single``, the one constant it
-   is compared with (chosen on ``val`` beforehand, never on heldout).
+Written to ``--out``: ``search.json`` (every round's scores; an interrupted run resumes after
+its last finished round), ``oracle.json`` (the picks, heldout per cell) and ``headroom.md``.
+``--picks FILE`` walks the picks an earlier search recorded without searching again (each name
+rebuilt from the same pool, ``perturbations``), and checks the recorded counts cell by cell;
+``--compare EPISODES_JSON`` compares the oracle in ``--out`` with every policy of an
+``evaluate.py`` run on the same heldout episodes (``compare.md``).
 
-Why this and not the first version (picking from 9 constants on the 3 ``val`` episodes of a
-cell): that one scored 0.617 against the single constant's 0.642 on heldout. Three episodes
-cannot tell constants apart, so it picked noise; a ceiling must be searched on enough draws.
-
-Why round 3: the two-round oracle (3 + 8 draws, ``results/oracle_now``) walked 0.800 on
-heldout, *below* the single constant's 0.826 (-0.026 [-0.067, +0.011]). Its round 2 ended in
-ties (two to six candidates level on successes in 33 of 44 cells), broken by mean return, which
-does not track success; and round 1's three draws had dropped the single constant itself in 36
-cells. With round 3 (16 more draws for the tied leaders and the single constant, ties to the
-single constant: 3,040 more episodes, ``results/oracle_r3``) the oracle walks 0.856 [0.822,
-0.889], +0.030 [+0.004, +0.056] above the single constant: the first headroom that is not
-noise. The single constant is the pick in 20 cells (16 of them as ``single``, 4 under its pool
-name), among them both changing-course cells. Round 3 was added after the two-round oracle's
-heldout score had been seen: it raises the ceiling the learned policy is measured against,
-and its picks are still made on train-role draws alone.
-
-The picks are still a lower bound on the true per-cell optimum (a finite search), so the
-headroom is a lower bound too. Written to ``--out``: ``search.json`` (every round's scores, kept
-so that an interrupted run resumes after the last finished round, and a cell added later is
-searched alone), ``oracle.json`` (the picks,
-heldout per cell) and ``headroom.md`` (the table).
-
-    python -m agents.search.oracle --pool ... --single models/constant_strat.json \
-        --picks docs/data/oracle_r3_picks.json --out results/oracle_r3
-
-walks the picks an earlier search recorded (cell, pick name, its deciding-round successes)
-on heldout without searching again: each name is rebuilt from the same pool (``name+perturbK``
-from the round-1 winner and the cell's seed, ``perturbations``), and the recorded heldout
-counts, where the file has them, are checked cell by cell (``unreproduced_cells``). This is how
-the three-round oracle's ``oracle.json`` came back after it was lost with ``results/``.
-
-    python -m agents.search.oracle --compare results/heldout/episodes.json --out results/oracle
-
-compares the oracle already in ``--out`` with every policy of an ``evaluate.py`` run on the
-same heldout episodes (joined by cell and seed): its success with the stratified interval, the
-paired difference to each policy overall and on the change and patch courses, and for each
-policy the share of the oracle's headroom over the single constant it recovers
-(``compare.md``).
+The picks are a lower bound on the true per-cell optimum (a finite search), so the headroom is
+a lower bound too.
 """
 
 from __future__ import annotations
@@ -100,9 +63,8 @@ def _run(args):
 def pool_members(files: list[str], progress: list[str],
                  knots: list[str] = ()) -> dict[str, list[float]]:
     """Named candidate constants, duplicates (same action) dropped. A pool file is named by its
-    stem, so two files with one stem are a ``ValueError`` (until session 34 the second replaced
-    the first silently: both recorded oracles' ``constant`` is ``models/search/constant.json``,
-    and ``models/constant.json``, listed beside it, was never in their pool)."""
+    stem, so two files with one stem are a ``ValueError`` (the second would replace the first
+    silently)."""
     members = {"hand-tuned": [0.0] * 6}
     for f in files:
         name = pathlib.Path(f).stem

@@ -108,7 +108,7 @@ def wrap_env(env, env_wrapper=(), suite=None, base_path=None, learning_wrapper=(
 
         env = SuiteEnv(env, suite)
     if base_path is not None:
-        from agents.policies import load_gains
+        from agents.policies.gains import load_gains
 
         env = ResidualAction(env, load_gains(base_path))
     return build(list(learning_wrapper), env) if learning_wrapper else env

@@ -6,7 +6,7 @@
     python -m agents.training.learning_curve --sweep runs/sweep --out figures/curves.png
 
 Panels: the training return (TensorBoard) with each evaluation's mean return, the episode
-length, and each evaluation's success rate on ``val`` (runs since issue 14).
+length, and each evaluation's success rate on ``val`` (runs that select on a fixed suite).
 """
 
 from __future__ import annotations

@@ -106,8 +106,8 @@ def detectable_difference(discordance: float, n: int, z: float = 1.96) -> float:
     episodes when a fraction ``discordance`` of them are discordant (one policy walks, the
     other does not): the per-episode difference has variance ``discordance - d**2``, so
     ``d = z sqrt((discordance - d**2) / n)``, that is ``d = z sqrt(discordance / (n + z**2))``.
-    A power check for a comparison the suite's size may not be able to make (issue 15's
-    goal 4 on 60 courses)."""
+    A power check for a comparison the suite's size may not be able to make (a few dozen
+    changing courses, say)."""
     if not (0.0 <= discordance <= 1.0) or n < 1:
         raise ValueError(f"discordance = {discordance}, n = {n}: need 0 <= discordance <= 1, "
                          "n >= 1")

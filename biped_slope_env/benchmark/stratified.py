@@ -1,46 +1,28 @@
-"""Stratified suites: distinct conditions crossed with the ground, in three roles.
-
-Why (issue 14): the named sets run at the paper's T = 3 s without a payload, so fast gaits and
-payloads never met steep or mixed ground, their repeated episodes were copies of a few
-conditions, and a one-line rule on T scored 90 of 96 on them. Here every episode is its own
-draw of the conditions, and the draws are crossed with the ground:
+"""Stratified suites: distinct draws of the conditions crossed with the ground, in roles.
 
 - **cells**: terrain family (``FAMILIES``) × gait-period band (``T_BANDS_S``) × payload band
-  (``PAYLOAD_BANDS_KG``), 7 × 3 × 2 = 42 cells. Each cell gets ``per_cell`` episodes; each
-  episode draws its terrain from the family's ranges (``_family_terrain``), its T and payload
-  uniformly within the cell's bands and its friction from ``FRICTION``. No two episodes share
-  a draw.
-- **change courses** (cell ``change``): the case for online tuning. The ground changes four
-  times (up, flat, down, then a ridge: up and down again), and a payload is picked up in the
-  plant at a random step (env conditions ``payload_add_kg`` / ``payload_add_step``). T is drawn
-  over the whole 1-3 s. No gains fixed for the episode can be right before and after.
-- **friction-patch courses** (cell ``patch``): the change courses' ground with a slippery
-  stretch on it instead of the load (``PATCH_FRICTION``, 0.3-0.6 m long, starting 0.3-0.7 m
-  out: env conditions ``patch_friction``, ``patch_start_m``, ``patch_length_m``; in the plant,
-  a ground box of its own). Measured with the hand-tuned gains at T = 2 s over a patch from
-  0.3 to 0.9 m: at μ 0.3 the feet hold (+8°, -8° and +15° walked); at μ 0.1 they slide
-  (hundreds of mm summed over the stances on the patch) and +15° falls; at μ 0.05, +8° falls.
-  Drawn from their own random stream, so adding them changed no other episode. ``train``
-  has none by default: no contender was searched or trained on a patch before this cell
-  existed (searches and learners may ask for them: ``patch``, ``draw_episode``).
+  (``PAYLOAD_BANDS_KG``), 7 × 3 × 2 = 42 cells. Each episode draws its terrain from the
+  family's ranges, its T and payload uniformly within the cell's bands and its friction from
+  ``FRICTION``: no two episodes share a draw, so fast gaits and payloads meet every ground.
+- **change courses** (cell ``change``): the ground changes five times in 1.4 m (up, flat,
+  down, then a ridge) and a 2.5-5 kg payload is picked up in the plant at a random step. No
+  gains fixed for the episode can be right before and after.
+- **friction-patch courses** (cell ``patch``): the same changing ground with a slippery
+  stretch (``PATCH_FRICTION``, 0.3-0.6 m long, from 0.3-0.7 m), a ground box of its own in the
+  plant, instead of the load; drawn from their own random stream.
 
-Every course is ``COURSE_STEPS`` steps long (about 1.4 m), enough to walk a two-segment ridge.
+Every course is ``COURSE_STEPS`` steps long (about 1.4 m). Each role is generated from its own
+seed (``ROLE_SEEDS``), so the suites never depend on anything a run does:
 
-Roles (``ROLE_SEEDS``): each role is generated from its own seed, so the suites never depend
-on anything a run does.
-
-- ``train``: what searches (the schedule's CMA-ES) draw from, a new draw per generation
-  (``generation``); learners sample the env's own distribution.
-- ``val``: fixed. Model selection (``train.py``'s evaluation, choosing a schedule) uses it and
-  nothing else: success rate first, return second.
-- ``val_changing``: fixed, only change and friction-patch courses (48 of each), for choosing
-  and judging what is meant to win there (issue 15's fourth goal): ``val`` has 24 of them, too
-  few to tell a few courses' difference from chance (session 30: the shipped seed walked 17 of
-  ``val``'s 24, the best constant 19, yet 72 and 80 of 96 train-role ones).
-- ``heldout``: drawn like ``val`` from seeds no development run touches; the README reports it
-  once per shipped policy.
-
-A model seed never enters: ``val`` is the same episodes for every training seed.
+- ``train``: what searches draw, a fresh draw per generation (``generation``); learners sample
+  the same cells from the env's own generator (``suite_env.StratifiedTrainEnv``,
+  ``draw_episode``);
+- ``val``: fixed; model selection and nothing else (success rate first, return second), the
+  same episodes for every training seed;
+- ``val_changing``: fixed, 48 change and 48 patch courses, for selection where the conditions
+  change mid-course (``val`` has 24 such courses);
+- ``heldout``: drawn like ``val`` from seeds no development run touches, walked once per
+  shipped policy.
 """
 
 from __future__ import annotations

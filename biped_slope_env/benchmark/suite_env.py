@@ -3,8 +3,8 @@
 ``SuiteEnv`` wraps ``BipedSlope-v0`` so that its resets walk a list of ``EpisodeSpec`` in
 order (each with its terrain, conditions and seed), cycling; ``rewind()`` starts the list
 again. ``train.py`` evaluates on it, so that every evaluation of every run sees exactly the
-``val`` episodes (issue 14: an eval env seeded once drew 6-8 fresh episodes each time, and
-model selection was a lottery).
+same ``val`` episodes: with a handful of fresh episodes per evaluation, model selection would
+pick noise.
 """
 
 from __future__ import annotations

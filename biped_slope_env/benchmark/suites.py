@@ -10,9 +10,9 @@ slope).
 
 Perturbed episodes (the default): a fixed terrain walked without noise gives the same episode
 for every seed, so twelve "episodes" of a four-terrain set are four results counted three times
-and a confidence interval over them means nothing (the first benchmark of issue 4 made exactly
-that mistake). Each episode of a named suite therefore draws its own physical nuisances
-(``PERTURBATION``): every slope's start and angle jittered, and the friction. Episodes are then
+and a confidence interval over them means nothing. Each episode of a named suite therefore draws its
+own physical nuisances (``PERTURBATION``): every slope's start and angle jittered, and the friction.
+Episodes are then
 independent draws around the named terrains, and the intervals are honest. ``exact`` turns this
 off (the paper's own case, bit for bit).
 

@@ -12,9 +12,8 @@ state machine chose, ``joint_command`` computes
 4. the map from chain joints to physical joints, the DOB's nominal inertias, and the DOB
    (``dob.dob_step``), which writes the torques.
 
-It is one call so that the per-tick cost stays close to the physics' own (issue 5); the
-equations stay in their own functions, which this one only sequences.
-"""
+It is one call so that the per-tick cost stays close to the physics' own; the equations stay in
+their own functions, which this one only sequences. """
 
 from __future__ import annotations
 

@@ -1,20 +1,23 @@
-"""The gait state machine of ``walker.py``, compiled: one call per control tick.
+"""The gait state machine, compiled: one call per control tick (``gait_tick``).
 
-``walker.py`` explains what the phases do and why; this module is the same logic written for
-numba, so that a tick costs a few microseconds rather than the tens a Python state machine costs
-(issue 5: the controller must cost no more than the physics). The functions keep the phases'
-structure (``_double_support``, ``_land``, ``start_step``, ``_single_support``,
-``_inclinometer``, ``_touchdown``) and name the equations they implement.
+A step runs ``SWING`` -> (``ARC`` on an early toe or heel contact) -> ``DOUBLE``, then the
+roles swap (``_land``, ``start_step``). In single support (``_single_support``) the swing tip
+follows Eq. 2-3 rotated by the estimate (Eq. 20) and the inclinometer (``_inclinometer``)
+re-anchors the support plane; a touch (``_touchdown``) starts the arc of Eq. 13-18 or lands;
+in double support (``_double_support``) the joints are damped and the landed foot's angle is
+averaged into the estimate (Eq. 19). The rules where the ground changes under a foot (the arc
+stopped, a straddling foot re-placed, the weight transfer, the rear foot released behind a foot
+on an edge, rocking back) are the named constants below, each used in one place;
+``docs/controller.md`` says what the robot senses in each case and why the rule holds.
 
 State lives in one float64 workspace, laid out by ``WORKSPACE``: each block is declared by the
 module that owns its data (the kinematics by ``kinematics.KIN``, the DOB by ``dob.DobRow``, the
 gains by ``gains.Gain``, ...), and this module only lists them. ``workspace_views`` gives the
 blocks by name (``w.gains``, ``w.targets``), in compiled code and in Python alike, and the
 scalar blocks are indexed by their enums (``w.gains[Gain.k4]``, ``w.state[State.alpha]``).
-
 Everything the tick needs is in the workspace, so the compiled call takes seven arguments
 (time, encoders, velocities, touch forces, the workspace, the joint permutation, where the
-torques go): each argument numba unboxes costs about 0.15 µs.
+torques go): numba unboxes each argument at a cost of about 0.15 µs.
 """
 
 from __future__ import annotations
@@ -37,7 +40,7 @@ from .trajectory import swing_reference
 __all__ = ["gait_tick", "start_step", "workspace_views", "workspace_size", "WORKSPACE",
            "State", "Touch", "Cfg", "FIRST_CONTACT"]
 
-# --- tuning of the state machine (walker.py explains each) ------------------------------------
+# --- tuning of the state machine (docs/controller.md explains each rule) ---------------------
 ARC_BLOCK_RAD = math.radians(1.5)  # foot-angle error that means the arc is blocked
 ARC_MAX_RAD = math.radians(40.0)  # the arc never rotates further than this
 MIN_AIRBORNE_S = 0.1  # a touch counts as a landing only after this long off the ground
@@ -58,7 +61,7 @@ ARC_BLOCKED_LAND_S = 0.3  # a blocked arc whose other end never touches lands af
 # a foot straddling a ridge is lifted and set down again half a step (D/2) further on, once
 REPLACE_LIFT_M = 0.02  # how high it is lifted [m]
 REPLACE_S = 0.6  # how long the move takes, before the usual descent [s]
-# weight transfer (walker.py): after a long step (a re-placed foot lands a whole D ahead of the
+# weight transfer: after a long step (a re-placed foot lands a whole D ahead of the
 # support), the rear foot lifts only once the COG is TRANSFER_MARGIN_M ahead
 # of the new support's heel, waiting at most TRANSFER_MAX_S, with the COG lowered meanwhile
 TRANSFER_STANCE_M = 0.15  # a step is long when the feet are further apart than this [m]
@@ -68,9 +71,9 @@ TRANSFER_MAX_S = 2.0  # [s]
 # ... and after any other step, until the COG is TRANSFER_SHORT_MARGIN_M ahead of that heel (not
 # lowered): on steep uphills the COG can end a double support behind the front foot's heel
 TRANSFER_SHORT_MARGIN_M = 0.01  # [m]
-# a re-placed foot that lands straddling again rests on the ridge's edge (walker.py, "The foot
-# on the edge"): the rear foot waits until the COG is EDGE_MARGIN_M ahead of that foot's heel,
-# and is released once the COG is RELEASE_MARGIN_M ahead of it (no position servo; its velocity
+# a re-placed foot that lands straddling again rests on the ridge's edge: the rear foot waits until
+# the COG is EDGE_MARGIN_M ahead of that foot's heel, and is released once the COG is
+# RELEASE_MARGIN_M ahead of it (no position servo; its velocity
 # reference rises off the support plane at RELEASE_CLIMB_M_S, about Eq. 3's initial climb rate
 # 4H/T at the paper's H and T)
 EDGE_MARGIN_M = 0.15  # [m]
@@ -82,8 +85,7 @@ EDGE_STALL_S = 0.5  # [s]
 EDGE_STALL_M = 0.01  # [m]
 # double support ends early once the robot has stood on the landed foot's heel alone (its toe and
 # the rear foot off) for ROCK_DEBOUNCE_S with that foot rolled back ROLL_BACK_RAD against the rear
-# one since touchdown: it is rocking back, and only the servo can stop that (walker.py, "Rocking
-# back in double support")
+# one since touchdown: it is rocking back, and only the servo can stop that
 ROLL_BACK_RAD = math.radians(2.0)
 
 # phases (walker.Phase)

@@ -11,7 +11,7 @@ give those arrays names, and every offset and size is derived from them:
   are namedtuples of offsets, ``block.shape`` of shapes, ``block.size`` the total, and
   ``block.Views`` the namedtuple type whose fields are views of the block. The owner writes
   the compiled function that builds a ``Views`` from a flat buffer with those offsets (numba
-  cannot generate it); ``check_views`` asserts that function against the declaration, and
+  cannot generate it); ``check_views`` checks that function against the declaration, and
   the tests call it for every block. ``tail=NAME`` adds a last field that takes the rest of
   the buffer (a ring buffer whose length is set per walker).
 """
@@ -54,21 +54,34 @@ class Block:
         return f"Block({self.name!r}, size={self.size}, fields={self.Views._fields})"
 
 
+class LayoutError(ValueError):
+    """A views function that does not build the block its owner declared."""
+
+
 def check_views(block: Block, views_fn, extra: int = 0) -> None:
-    """Assert that ``views_fn(buf)`` returns ``block.Views`` whose fields are the declared
-    slices of ``buf``, with the declared shapes (``extra``: a variable-length tail)."""
+    """Check that ``views_fn(buf)`` returns ``block.Views`` whose fields are the declared
+    slices of ``buf``, with the declared shapes (``extra``: a variable-length tail); raise
+    ``LayoutError`` naming the block and field otherwise."""
     buf = np.arange(block.size + extra, dtype=np.float64)
     views = views_fn(buf)
-    assert type(views).__name__ == block.Views.__name__, type(views)
-    assert tuple(views._fields) == tuple(block.Views._fields), views._fields
+    if type(views).__name__ != block.Views.__name__:
+        raise LayoutError(f"{block.name}: the views are a {type(views).__name__}, not "
+                          f"{block.Views.__name__}")
+    if tuple(views._fields) != tuple(block.Views._fields):
+        raise LayoutError(f"{block.name}: fields {views._fields}, declared "
+                          f"{block.Views._fields}")
     if block.tail:
         tail = getattr(views, block.tail)
-        assert np.array_equal(tail, np.arange(block.size, block.size + extra)), block.tail
+        if not np.array_equal(tail, np.arange(block.size, block.size + extra)):
+            raise LayoutError(f"{block.name}.{block.tail}: not the buffer's last {extra} entries")
     for name in block.shape._fields:
         v = getattr(views, name)
         shape = getattr(block.shape, name)
         start = getattr(block.start, name)
-        assert v.shape == shape, (block.name, name, v.shape, shape)
-        assert np.array_equal(v.ravel(), np.arange(start, start + math.prod(shape))), \
-            (block.name, name)
-        assert np.shares_memory(v, buf), (block.name, name)
+        if v.shape != shape:
+            raise LayoutError(f"{block.name}.{name}: shape {v.shape}, declared {shape}")
+        if not np.array_equal(v.ravel(), np.arange(start, start + math.prod(shape))):
+            raise LayoutError(f"{block.name}.{name}: not entries {start} to "
+                              f"{start + math.prod(shape) - 1} of the buffer")
+        if not np.shares_memory(v, buf):
+            raise LayoutError(f"{block.name}.{name}: a copy, not a view of the buffer")

@@ -1,4 +1,4 @@
-"""Quick screens for ridge work (issue 13): a part of the sweep's grounds, and grounds of neither.
+"""Quick screens for ridge work (the ridge study): a part of the sweep's grounds, and grounds of neither.
 
     python benchmarks/ridge_screen.py                 # screen: 45 ridges + 75 downslopes, ~2 min
     python benchmarks/ridge_screen.py --validation    # 49 ridges, 44 down-, 66 upslopes, ~2 min

@@ -1,4 +1,4 @@
-# agents/ppo_step.yml with the courses where online tuning matters drawn more often (issue 15's
+# agents/ppo_step.yml with the courses where online tuning matters drawn more often (the online-tuning study's
 # "oversample the conflicts"): a friction-patch course 15% of the draws instead of never, and a
 # change course (ground changing four times, a payload picked up mid-course) a quarter of the
 # rest (21% of all draws) instead of an eighth. On val, the five ppo_step.yml seeds walk 8-11 of

@@ -1,4 +1,4 @@
-# agents/ppo_step.yml with an asymmetric actor-critic (issue 15's lever, agents/privileged.py):
+# agents/ppo_step.yml with an asymmetric actor-critic (the online-tuning study's lever, agents/privileged.py):
 # the critic also sees the true inclination under the support foot and ahead of the hip, the
 # payload and the friction under the support foot; the actor sees exactly what ppo_step's sees.
 # Everything else is ppo_step.yml's, so that the two compare.

@@ -1,4 +1,4 @@
-# agents/ppo_step.yml with the fast gaits drawn more often (issue 15's "oversample the
+# agents/ppo_step.yml with the fast gaits drawn more often (the online-tuning study's "oversample the
 # conflicts"): the static cells' gait-period band is drawn with odds 0.5 / 0.35 / 0.15 for
 # T 1.0-1.6 / 1.6-2.3 / 2.3-3.0 s instead of a third each (change courses stay an eighth of
 # the draws, T over 1-3 s). Why, on val (150 episodes): the five 30k ppo_step.yml seeds walk

@@ -1,4 +1,4 @@
-# agents/ppo_step.yml with memory (issue 15's last lever): sb3-contrib's RecurrentPPO, an LSTM of
+# agents/ppo_step.yml with memory (the online-tuning study's last lever): sb3-contrib's RecurrentPPO, an LSTM of
 # 64 units before the actor's and the critic's layers, so a decision can draw on every step of
 # the course so far, not only on the last step's summary (step_obs): what a change course asks
 # of online tuning. Everything else is ppo_step.yml's. rl-zoo trains it as --algo ppo_lstm.

@@ -1,12 +1,12 @@
 # agents/ppo_residual_change.yml with a second decision in a step: at the start of the arc, when
 # an early toe or heel contact starts the arched reference (Eq. 13-18; BipedSlope-v0
-# decision="arc"), issue 15's "optionally also at the start of the arc". Why: on fresh train-role
+# decision="arc"), the online-tuning study's "optionally also at the start of the arc". Why: on fresh train-role
 # draws with the best constant, 71% of the change courses' steps and 68% of the patch courses'
 # have an arc, whose decision would hold for a median 0.29 s (10% of the step; 63% of them
 # longer than 0.2 s), the step's end, where the landing is decided
 # (benchmarks/arc_decisions.py). Everything else is ppo_residual_change.yml's, for fine-tuning
 # the same parents (train.py --init-from models/ppo_residual_30k/sN), so the two compare.
-# Outcome (four seeds, runs/residual_change_arc/s0-s3, session 34): on 96 fresh changing
+# Outcome (four seeds, runs/residual_change_arc/s0-s3, 2026-12-19): on 96 fresh changing
 # courses (benchmarks/changing_screen.py --generation 916) +0.003 [-0.039, +0.044] over the
 # one-decision siblings, pooled; not taken further (README "Toward goal 4").
 #   python train.py --config agents/ppo_residual_change_arc.yml --init-from models/ppo_residual_30k/s0 \

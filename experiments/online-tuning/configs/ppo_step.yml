@@ -1,4 +1,4 @@
-# PPO for BipedSlope-v0 with issue 15's levers: one decision per gait step (each action holds
+# PPO for BipedSlope-v0 with the online-tuning study's levers: one decision per gait step (each action holds
 # its gains for a whole step and sees the whole step's consequence), a reward aligned with
 # success (a completed course pays 100 and is *terminated*, a fall costs 50, a stall 50; the
 # shaping terms are small beside them), an observation of what the last step taught

@@ -1,4 +1,4 @@
-"""A cost on leaving a parent policy, for fine-tuning a trained run (issue 15, goal 4).
+"""A cost on leaving a parent policy, for fine-tuning a trained run (the online-tuning study, goal 4).
 
 Fine-tuning a trained residual seed on courses whose ground or load changes mid-course
 (``train.py --init-from``) bought changing courses and paid for them on static ground: at a

@@ -1,4 +1,4 @@
-"""An asymmetric actor-critic (issue 15's lever): the critic sees the true conditions, the actor
+"""An asymmetric actor-critic (the online-tuning study's lever): the critic sees the true conditions, the actor
 does not.
 
 Teacher-student and asymmetric actor-critic locomotion work gives the value function what the

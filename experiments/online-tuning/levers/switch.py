@@ -1,7 +1,7 @@
 """The headroom of knowing when the load arrives or the ground turns slippery: a privileged
 two-constant diagnostic.
 
-Goal 4 of issue 15 asks a learned policy to beat the per-condition oracle constant on the
+Goal 4 of the online-tuning study asks a learned policy to beat the per-condition oracle constant on the
 change courses (``benchmark/stratified.py``: a load of 2.5-5 kg picked up at a random step
 while the ground goes up, flat, down and over a ridge). The oracle's pick there is
 ``models/constant_strat.json``. Before asking PPO for it, this measures whether a *second*
@@ -23,7 +23,7 @@ constant after the pickup is worth anything when the pickup is known exactly:
 ``--resume`` continues an interrupted search from ``<out>.cma.pkl``. Only ``train``-role
 draws are walked: nothing here touches ``val``, ``val_changing`` or ``heldout``.
 
-Measured (session 33, 39 min on 2 workers; ``docs/data/switch_load.json``): the search took
+Measured (2026-12-18, 39 min on 2 workers; ``docs/data/switch_load.json``): the search took
 the after-pickup constant from 31 to 37 of its 48 courses, and on the 96 fresh ones it walked
 56 against the single constant's 63 (−0.073 [−0.167, +0.021]). Knowing the pickup exactly
 bought nothing a search on 48 courses could find; its +6 of 48 was selection. On the patch

@@ -1,6 +1,6 @@
 """A teacher: a policy whose actor itself sees the true conditions (a privileged diagnostic).
 
-Issue 15's last untried lever was an observation of the load (and of the ground) that the
+the online-tuning study's last untried lever was an observation of the load (and of the ground) that the
 robot could sense. Before building one, this asks the question that bounds it: does a policy
 that is *told* the truth at every decision (``agents.privileged.PRIVILEGED``: the inclination
 under the support foot and 0.2 m ahead, the payload now, the friction underfoot) walk more of
@@ -26,7 +26,7 @@ the actor more than the truth, so if the teacher gains nothing, neither would th
 
     python -m agents.teacher runs/residual_change_teacher/s0 --generation 917
 
-Measured (session 35; ``README``, "Toward goal 4"): two 9k fine-tunes with the truth
+Measured (2026-12-19; ``README``, "Toward goal 4"): two 9k fine-tunes with the truth
 (``agents/ppo_residual_change_teacher.yml``, from ``models/ppo_residual_30k/s0-s1``) moved
 their actions by 0.003 and 0.002 action units on the truth's news, and the truth's first-layer
 weights grew to 0.04-0.15 against 1.4 for the other inputs: they had not learned to read it,

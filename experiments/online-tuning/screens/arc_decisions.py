@@ -1,9 +1,9 @@
-"""Is a decision at the start of the arc worth learning? How long its gains would hold (issue 15)
+"""Is a decision at the start of the arc worth learning? How long its gains would hold (the online-tuning study)
 
     python benchmarks/arc_decisions.py --constant models/constant_strat.json --per-cell 1 \\
         --generation 915 --workers 2 --out results/arc_decisions
 
-Issue 15 lists, beside one decision per gait step, an optional second one "at the start of the
+the online-tuning study lists, beside one decision per gait step, an optional second one "at the start of the
 arc" (``BipedSlope-v0(decision="arc")``): when an early toe or heel contact starts the arched
 reference (Eq. 13-18), the policy may retune the gains for the rest of the step. Before PPO is
 trained on it, this measures what such a decision could act on: walking fresh ``train``-role

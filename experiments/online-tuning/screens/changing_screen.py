@@ -1,4 +1,4 @@
-"""Screen learned policies on fresh changing courses before spending seeds on them (issue 15)
+"""Screen learned policies on fresh changing courses before spending seeds on them (the online-tuning study)
 
     python benchmarks/changing_screen.py --generation 916 \\
         --pair runs/residual_change_arc/s0=models/ppo_seeds/s0 \\

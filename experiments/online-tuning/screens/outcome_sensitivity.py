@@ -1,4 +1,4 @@
-"""How much does one episode's outcome hang on a nuisance nobody can see? (issue 15, goal 2)
+"""How much does one episode's outcome hang on a nuisance nobody can see? (the online-tuning study, goal 2)
 
     python benchmarks/outcome_sensitivity.py --policy constant:models/constant_strat.json \\
         --policy models/ppo --cells T1.0-1.6 --workers 2 --out results/sensitivity_fast

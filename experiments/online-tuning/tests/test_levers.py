@@ -1,7 +1,7 @@
 
 
 def test_the_fine_tuning_configs_are_ppo_residual_yml_but_for_what_they_say():
-    """The three fine-tuning configs (issue 15, "Toward goal 4") are copies of
+    """The three fine-tuning configs (the online-tuning study, "Toward goal 4") are copies of
     agents/ppo_residual.yml; the README's rows compare them, so each may differ from it only in
     its draw of changing courses (and the last in its learning rate)."""
     base = load_config(ROOT / "agents" / "ppo_residual.yml")
