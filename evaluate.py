@@ -55,7 +55,7 @@ from biped_slope_env.benchmark.suites import (
 from biped_slope_env.env import CONDITIONS, check_condition
 from biped_slope_env.fileio import atomic_path
 from biped_slope_env.terrain import parse_terrain
-from biped_slope_env.workers import Interrupted, map_jobs
+from biped_slope_env.workers import Interrupted, interrupts_raise, map_jobs, ray_cluster
 
 DEFAULT_STEPS = 10  # the env's course_steps
 
@@ -88,6 +88,11 @@ def parse_args(argv=None):
     ap.add_argument("--out", default="results", help="output folder (default: %(default)s)")
     ap.add_argument("--workers", type=int, default=1,
                     help="parallel processes, each loading the policies itself (default: 1)")
+    ap.add_argument("--address", default=None, metavar="ADDR",
+                    help="run the episodes as Ray tasks on an existing cluster (e.g. "
+                         "HEAD_IP:6379, or auto); the results are episode for episode those of "
+                         "--workers N. Needs the sweep extra (Ray), and the project installed "
+                         "on every node")
     ap.add_argument("--video", action="store_true",
                     help="write episode.mp4 of the first episode of the first policy "
                          "(headless: set MUJOCO_GL=egl)")
@@ -208,9 +213,21 @@ def main(argv=None) -> int:
     work = [(p, ep, not args.no_plots and i == 0, args.video and (p, s, i) == first)
             for p, s, i, ep in jobs]
     out = pathlib.Path(args.out)
-    with tqdm(total=len(work), desc="episodes") as bar:
+    cluster = None
+    if args.address:
         try:
-            records = map_jobs(run_job, work, args.workers, progress=bar.update)
+            cluster = ray_cluster(args.address)
+        except ModuleNotFoundError:
+            print("error: --address needs Ray: pip install -e '.[sweep]'", file=sys.stderr)
+            return 2
+        except Exception as e:  # noqa: BLE001  (Ray's many ways of not finding a cluster)
+            print(f"error: --address {args.address}: no Ray cluster there "
+                  f"({str(e).splitlines()[0] if str(e) else type(e).__name__})", file=sys.stderr)
+            return 2
+    with tqdm(total=len(work), desc="episodes", disable=None) as bar, interrupts_raise():
+        try:
+            records = map_jobs(run_job, work, args.workers, progress=bar.update,
+                               address=args.address)
         except Interrupted as e:
             bar.close()
             print(f"interrupted: {_save_partial(out, jobs, names, specs, e.done)}",
@@ -242,7 +259,8 @@ def main(argv=None) -> int:
 
         written += eval_plots.write_all(rows, recorded, dict(sets), out)
     argv_used = ["evaluate.py", *(sys.argv[1:] if argv is None else argv)]
-    written = write_results(out, rows, per_episode, argv_used, args.seed, written) + written
+    written = write_results(out, rows, per_episode, argv_used, args.seed, written,
+                            cluster=cluster) + written
     console.print("wrote " + ", ".join(escape(str(p)) for p in written))
     return 0
 

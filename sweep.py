@@ -227,7 +227,8 @@ def main(argv=None) -> int:
     space = {"trial_spec": tune.grid_search([{**common, **t} for t in planned])}
     trainable = tune.with_resources(lambda c: run_trial(c["trial_spec"]),
                                     {"cpu": args.cpus_per_trial})
-    ray.init(address=args.address, include_dashboard=False, log_to_driver=False,
+    # without --address a Ray of its own on this machine, never one found running here
+    ray.init(address=args.address or "local", include_dashboard=False, log_to_driver=False,
              ignore_reinit_error=True)
     exp = out / "ray" / "sweep"
     if args.resume and tune.Tuner.can_restore(str(exp)):

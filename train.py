@@ -42,16 +42,16 @@ import json
 import math
 import pathlib
 import shutil
-import signal
 import sys
-import threading
 import time
 
 import numpy as np
 import yaml
 
 from agents.training.config import DEFAULT_CONFIG, load_config
+from agents.training.selection import eval_subset, load_skip, selection_suite  # noqa: F401
 from biped_slope_env.fileio import atomic_write_text
+from biped_slope_env.workers import interrupts_raise
 
 SELECTION_SUITES = ("val", "val_changing")  # the fixed suites model selection may walk
 
@@ -93,22 +93,19 @@ def parse_args(argv=None) -> argparse.Namespace:
     ap.add_argument("--log-every-s", type=float, default=60.0,
                     help="when stdout is not a terminal, print progress this often [s] "
                          "(default: %(default)s)")
+    ap.add_argument("--torch-threads", type=int, default=1,
+                    help="torch's intra-op threads (default: %(default)s: the networks are "
+                         "small, and the simulation wants the other cores)")
     ap.add_argument("--print-config", action="store_true",
                     help="print the resolved config (its base chain merged) and exit")
     args = ap.parse_args(argv)
     args.config = args.config or str(DEFAULT_CONFIG)
-    for name in ("timesteps", "n_envs", "eval_freq", "eval_episodes", "checkpoint_freq"):
+    for name in ("timesteps", "n_envs", "eval_freq", "eval_episodes", "checkpoint_freq",
+                 "torch_threads"):
         v = getattr(args, name)
         if v is not None and v < 1:
             ap.error(f"--{name.replace('_', '-')} must be a positive integer, got {v}")
     return args
-
-
-def eval_subset(specs: list, n: int | None) -> list:
-    """``n`` episodes of a suite spread evenly over it (its cells are in order), or all."""
-    if n is None or n >= len(specs):
-        return list(specs)
-    return [specs[i] for i in np.linspace(0, len(specs) - 1, n).round().astype(int)]
 
 
 def _prepare(args) -> dict:
@@ -122,7 +119,6 @@ def _prepare(args) -> dict:
     import biped_slope_env  # noqa: F401  (registers BipedSlope-v0)
     from agents.policies.gains import load_gains
     from biped_slope_env.benchmark.suite_env import suite_course_steps
-    from biped_slope_env.benchmark.suites import suite
 
     cfg = load_config(args.config)
     out = pathlib.Path(args.out)
@@ -153,7 +149,10 @@ def _prepare(args) -> dict:
     if len(set(eval_sets)) < len(eval_sets):
         raise ValueError(f"eval sets name a suite twice: {', '.join(eval_sets)}")
     n_eval = args.eval_episodes or cfg["eval_episodes"]
-    eval_suite = [spec for name in eval_sets for spec in eval_subset(suite(name, 1), n_eval)]
+    skip = load_skip(cfg["eval_skip"], eval_sets, n_eval) if cfg["eval_skip"] else frozenset()
+    eval_suite = selection_suite(eval_sets, n_eval, skip)
+    if not eval_suite:
+        raise ValueError(f"eval_skip {cfg['eval_skip']}: it skips every selection episode")
     eval_kwargs = {**cfg["env_kwargs"], "course_steps": suite_course_steps(eval_suite)}
     for kwargs in (cfg["env_kwargs"], eval_kwargs):  # the env's own checks, with its words
         env = gym.make("BipedSlope-v0", **kwargs)
@@ -164,7 +163,7 @@ def _prepare(args) -> dict:
     return {"cfg": cfg, "out": out, "save": save, "init": init, "init_from": init_from,
             "base_path": base_path, "n_envs": args.n_envs or cfg["n_envs"],
             "total": args.timesteps or cfg["n_timesteps"], "eval_kwargs": eval_kwargs,
-            "eval_suite": eval_suite, "eval_sets": eval_sets,
+            "eval_suite": eval_suite, "eval_sets": eval_sets, "eval_episodes": n_eval,
             "eval_freq": args.eval_freq or cfg["eval_freq"],
             "checkpoint_freq": args.checkpoint_freq or cfg["checkpoint_freq"]}
 
@@ -235,7 +234,7 @@ def main(argv=None) -> int:
     out = run["out"]
     created = not out.exists()
     out.mkdir(parents=True, exist_ok=True)
-    with _interrupts_raise():
+    with interrupts_raise():
         try:
             return _train(args, argv, run)
         except BaseException as e:
@@ -248,28 +247,6 @@ def main(argv=None) -> int:
                 print("interrupted before the first save: nothing written", file=sys.stderr)
                 return 130
             raise
-
-
-class _interrupts_raise:
-    """SIGINT and SIGTERM raise KeyboardInterrupt here, whatever disposition the process
-    inherited (nohup and some CI start it with SIGINT ignored); restored afterwards. Only in the
-    main thread (a Ray Tune trial runs train.main in another)."""
-
-    def __enter__(self):
-        self._old = {}
-        if threading.current_thread() is threading.main_thread():
-            for sig in (signal.SIGINT, signal.SIGTERM):
-                self._old[sig] = signal.signal(sig, self._raise)
-        return self
-
-    @staticmethod
-    def _raise(signum, frame):
-        raise KeyboardInterrupt
-
-    def __exit__(self, *exc):
-        for sig, handler in self._old.items():
-            signal.signal(sig, handler)
-        return False
 
 
 def _train(args, argv, run: dict) -> int:
@@ -292,6 +269,9 @@ def _train(args, argv, run: dict) -> int:
     from biped_slope_env.controller import compile_notice
 
     cfg, out, n_envs, total = (run[k] for k in ("cfg", "out", "n_envs", "total"))
+    import torch
+
+    torch.set_num_threads(args.torch_threads)
     compile_notice()
     if run["base_path"] is not None:
         data = json.loads(pathlib.Path(run["base_path"]).read_text())
@@ -384,7 +364,7 @@ def _train(args, argv, run: dict) -> int:
         "config_chain": cfg["chain"],
         "config": {**cfg["resolved"], "env_kwargs": cfg["env_kwargs"], "init_from":
                    run["init_from"], "action_offset": run["base_path"],
-                   "eval_sets": run["eval_sets"], "eval_episodes": len(run["eval_suite"]),
+                   "eval_sets": run["eval_sets"], "eval_episodes": run["eval_episodes"],
                    "eval_freq": run["eval_freq"], "checkpoint_freq": run["checkpoint_freq"],
                    "n_envs": n_envs, "n_timesteps": total},
         "eval_env_kwargs": run["eval_kwargs"], "versions": package_versions(),

@@ -6,10 +6,15 @@
 - ``physics replay``: one ``mj_step`` per tick from Python, replaying a real walk's torques
   from the same state (the physics' cost while walking: its contact set changes);
 - ``controller``: ``Walker.step`` alone, on sensor readings of a real walk;
-- ``full tick``: sensors -> controller -> torques -> ``mj_step`` (``Simulation.tick``);
+- ``full tick, tick by tick``: sensors -> controller -> torques -> ``mj_step`` from Python
+  (``Simulation.tick``, what runs with sensor noise);
+- ``full tick, compiled loop``: the same ticks in batches of 20 between fall checks
+  (``Simulation.run``, the env's loop: ``fastloop``);
 - ticks/s of the full tick against the number of terrain segments (must stay flat).
 
-Medians of ``--repeats`` runs; ratios hold on a noisy machine where absolute numbers do not.
+Each measurement walks the paper's slope from the same state; they alternate, and the medians
+of ``--repeats`` rounds are reported: ratios hold on a noisy machine where absolute numbers do
+not.
 """
 
 from __future__ import annotations
@@ -84,6 +89,19 @@ def full_tick(n: int, segments=((0.22, 7.18),)) -> float:
     return n / (time.perf_counter() - t0)
 
 
+def compiled_loop(n: int, segments=((0.22, 7.18),)) -> float:
+    sim = _walking_sim(segments)
+    if sim._fast is None:
+        raise SystemExit("the compiled loop is not built (biped_slope_env._fastloop): "
+                         "reinstall with a C compiler")
+    t0 = time.perf_counter()
+    fell = sim.run(n)  # the env's loop: fall checks every 20 ticks
+    rate = n / (time.perf_counter() - t0)
+    if fell:
+        raise SystemExit(f"the walk fell ({sim.fall_reason}): the measurement is void")
+    return rate
+
+
 def median_rate(fn, repeats: int, *args) -> float:
     return statistics.median(fn(*args) for _ in range(repeats))
 
@@ -96,14 +114,18 @@ def main() -> None:
                     help="terrain segment counts for the scaling figure")
     args = ap.parse_args()
     n, r = args.ticks, args.repeats
-    bare = median_rate(bare_mj_step, r, n)
-    replay = median_rate(physics_replay, r, n)
-    ctrl = median_rate(controller_only, r, n)
-    full = median_rate(full_tick, r, n)
+    fns = {"bare mj_step (C loop)": bare_mj_step, "physics replay (walking)": physics_replay,
+           "controller alone": controller_only, "full tick, tick by tick": full_tick,
+           "full tick, compiled loop": compiled_loop}
+    rates: dict[str, list[float]] = {name: [] for name in fns}
+    for _ in range(r):  # alternate, so that a slow spell of the machine hits every one
+        for name, fn in fns.items():
+            rates[name].append(fn(n))
+    med = {name: statistics.median(v) for name, v in rates.items()}
+    bare, full = med["bare mj_step (C loop)"], med["full tick, compiled loop"]
     dt = DEFAULT_PARAMS.sim.dt_s
     print(f"{'measurement':<28}{'ticks/s':>12}{'us/tick':>10}{'x bare':>9}{'x real time':>13}")
-    for name, rate in (("bare mj_step (C loop)", bare), ("physics replay (walking)", replay),
-                       ("controller alone", ctrl), ("full tick (ctrl + physics)", full)):
+    for name, rate in med.items():
         print(f"{name:<28}{rate:>12,.0f}{1e6 / rate:>10.1f}{rate / bare:>9.2f}{rate * dt:>13.1f}")
     print("\nfull tick against terrain segments (must stay flat):")
     rng = np.random.default_rng(0)
@@ -112,7 +134,7 @@ def main() -> None:
         segs = [(float(x), float(a)) for x, a in zip(xs, rng.uniform(-5, 5, k).round(2),
                                                        strict=True)]
         segs[0] = (0.22, 7.18)
-        rate = median_rate(full_tick, r, n, tuple(segs))
+        rate = median_rate(compiled_loop, r, n, tuple(segs))
         print(f"  {k} segments: {rate:,.0f} ticks/s ({rate / full:.2f} x the 1-segment run)")
 
 

@@ -4,10 +4,11 @@
     python benchmarks/torque_trace.py --out after.npz       # on the new code
     python benchmarks/torque_trace.py --compare before.npz after.npz
 
-Episodes: the paper's case, -7.18 deg and flat (10 steps each, the standalone controller), and
-two env episodes of up to 120 decisions with seeded random actions (within ±0.3): one drawing
-the training distribution with encoder and touch noise, one on ``mixed`` with a 5 kg payload
-at T = 1.5 s.
+Episodes: the paper's case, -7.18 deg and flat (10 steps each, the standalone controller,
+tick by tick), and env episodes of up to 120 decisions with seeded random actions (within ±0.3):
+one drawing the training distribution with encoder and touch noise (tick by tick), one on
+``mixed`` with a 5 kg payload at T = 1.5 s, one deciding per step with a load picked up
+mid-course, and one over a slippery patch (those three through the compiled loop).
 Recorded per episode: the torques of every tick, the landing estimates and times, and the final
 state. ``--compare`` prints the largest difference of each array and exits 1 unless all are 0.
 """
@@ -28,6 +29,14 @@ ENV_EPISODES = {
     "env_noise": ({"slope_set": "train", "step_period_s": (1.5, 3.0), "payload_kg": (0.0, 4.0),
                    "encoder_noise_rad": 1e-4, "touch_noise_n": 0.2}, 7),
     "env_mixed": ({"slope_set": "mixed", "step_period_s": 1.5, "payload_kg": 5.0}, 3),
+    # one decision per step, a load picked up at the 4th landing, the step observations
+    "env_pickup": ({"slope_set": "mixed", "decision": "step", "controller_obs": True,
+                    "step_obs": True, "course_steps": 14, "step_period_s": 1.8,
+                    "payload_kg": 0.5, "payload_add_kg": 4.0, "payload_add_step": 4}, 5),
+    # a slippery patch under the course
+    "env_patch": ({"slope_set": "uphill", "decision": "step", "course_steps": 14,
+                   "step_period_s": 2.0, "patch_friction": 0.2, "patch_start_m": 0.4,
+                   "patch_length_m": 0.4}, 11),
 }
 
 
@@ -48,9 +57,11 @@ def _env_episode(name: str, kwargs: dict, seed: int) -> dict[str, np.ndarray]:
     env = gym.make("BipedSlope-v0", **kwargs)
     env.reset(seed=seed)
     sim = env.unwrapped.sim
-    taus = []
-    tick = sim.tick
-    sim.tick = lambda: taus.append(tick().copy()) or taus[-1]  # record every tick
+    if hasattr(sim, "record_torques"):
+        taus = sim.record_torques()  # every tick's, whichever loop runs them
+    else:  # code from before the compiled loop: every tick goes through Simulation.tick
+        taus, tick = [], sim.tick
+        sim.tick = lambda: taus.append(tick().copy()) or taus[-1]
     rng = np.random.default_rng(seed)
     obs = []
     for _ in range(120):

@@ -42,6 +42,9 @@ __all__ = ["Plant", "JOINTS", "TOUCH", "build_xml", "standing_posture"]
 
 JOINTS = ("L_hip", "L_knee", "L_ankle", "R_hip", "R_knee", "R_ankle")
 TOUCH = ("L_toe", "L_heel", "R_toe", "R_heel")
+# the bodies whose geoms touching the ground mean a fall (every one with a colliding geom, but
+# the feet)
+BODY_CONTACT = ("torso", "torso_top", "L_thigh", "L_shank", "R_thigh", "R_shank")
 N_GROUND = MAX_SEGMENTS + 3  # a box per segment, the flat start, a patch's two cuts
 GROUND_THICKNESS_M = 0.1
 GROUND_HALF_WIDTH_M = 0.4
@@ -49,6 +52,7 @@ SOLE_HALF_THICKNESS_M = 0.005
 PAYLOAD_Z_M = 0.108  # a torso payload sits half-way up the torso (L3 / 2)
 POINT_INERTIA = 1e-6  # rotational inertia given to each point mass [kg m²] (keeps M regular)
 LEG_Y = {"L": 0.06, "R": -0.06}  # drawing offset of the legs in y (planar model: no effect)
+ARENA = "4M"  # MuJoCo's arena for the data (stack, contacts), <size memory>
 
 
 def _point(mass: float, z: float) -> str:
@@ -56,7 +60,7 @@ def _point(mass: float, z: float) -> str:
     return f'<inertial pos="0 0 {z:.6f}" mass="{mass:.6f}" diaginertia="{i} {i} {i}"/>'
 
 
-def build_xml(params: Params, payload_kg: float = 0.0) -> str:
+def build_xml(params: Params, payload_kg: float = 0.0, arena: str = ARENA) -> str:
     """MJCF of the robot and a pre-allocated ground, from the parameters."""
     r = params.robot
     limits = dict(hip=r.hip_torque_limit_nm, knee=r.knee_torque_limit_nm,
@@ -110,13 +114,17 @@ def build_xml(params: Params, payload_kg: float = 0.0) -> str:
         [f'    <jointpos name="{j}_pos" joint="{j}"/>' for j in JOINTS]
         + [f'    <jointvel name="{j}_vel" joint="{j}"/>' for j in JOINTS]
         + [f'    <touch name="{t}_touch" site="{t}"/>' for t in TOUCH]
+        # ground truth for fall detection, not a sensor of the robot's: how many contacts each
+        # body other than the feet has (the controller reads only the first 16 entries)
+        + [f'    <contact name="{b}_contacts" body1="{b}" data="found" num="1"/>'
+           for b in BODY_CONTACT]
     )
     # the payload body is always there (mass set at run time by Plant.set_payload)
     payload_body = f'<body name="payload" pos="0 0 0">{_point(payload_kg, PAYLOAD_Z_M)}</body>'
     return f"""<mujoco model="biped_slope">
   <compiler angle="radian" inertiafromgeom="false"/>
   <option timestep="{params.sim.dt_s}" integrator="implicitfast" cone="elliptic"/>
-  <size memory="4M"/>
+  <size memory="{arena}"/>
   <visual><global offwidth="960" offheight="540"/></visual>
   <asset>
     <texture name="grid" type="2d" builtin="checker" rgb1="0.55 0.52 0.45" rgb2="0.45 0.42 0.36"
@@ -195,11 +203,11 @@ class Plant:
     """MuJoCo model + data of the robot, with sensor reads and torque application."""
 
     def __init__(self, params: Params, terrain: Terrain | None = None,
-                 payload_kg: float = 0.0) -> None:
+                 payload_kg: float = 0.0, arena: str = ARENA) -> None:
         if payload_kg < 0 or not math.isfinite(payload_kg):
             raise ValueError(f"payload_kg = {payload_kg}: must be a finite number >= 0")
         self.params = params
-        self.xml = build_xml(params, payload_kg)
+        self.xml = build_xml(params, payload_kg, arena)
         self.model = mujoco.MjModel.from_xml_string(self.xml)
         self.data = mujoco.MjData(self.model)
         m = self.model
@@ -221,7 +229,8 @@ class Plant:
         self.q = sd[0:6]  # views into sensordata: joint angles [rad]
         self.qd = sd[6:12]  # joint velocities [rad/s]
         self.touch = sd[12:16]  # normal forces at L toe, L heel, R toe, R heel [N]
-        self._warnings = self.data.warning.number  # a live view of MuJoCo's warning counters
+        self.body_contacts = sd[16:16 + len(BODY_CONTACT)]  # ground truth: contacts per body
+        self.warning_counters = self.data.warning.number  # a live view of MuJoCo's counters
         self.ctrl = self.data.ctrl  # the motors' torque inputs (physical order) [N·m]
         # one physics step with the torques already in ``ctrl`` (a C-level call, no wrapper)
         self.advance = functools.partial(mujoco.mj_step, self.model, self.data)
@@ -369,18 +378,24 @@ class Plant:
         return float(p[0]), float(p[2])
 
     def non_foot_ground_contact(self) -> bool:
-        """True when any robot geom other than a sole touches the ground."""
+        """True when any robot geom other than a sole touches the ground (the contact
+        sensors of ``BODY_CONTACT``, computed with the contacts of the last step)."""
+        return bool(self.body_contacts.any())
+
+    def non_foot_ground_contact_from_contacts(self) -> bool:
+        """The same, read from MuJoCo's contact list (what the sensors must agree with)."""
         d = self.data
         if d.ncon == 0:
             return False
         return bool(self._robot_geom_mask[d.contact.geom[: d.ncon]].any())
 
-    _BAD = [int(w) for w in (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
-                             mujoco.mjtWarning.mjWARN_BADQVEL)]
+    BAD_WARNINGS = [int(w) for w in (mujoco.mjtWarning.mjWARN_BADQACC,
+                                     mujoco.mjtWarning.mjWARN_BADQPOS,
+                                     mujoco.mjtWarning.mjWARN_BADQVEL)]
 
     def is_unstable(self) -> bool:
         """Non-finite state, or MuJoCo's own bad qacc/qpos/qvel warnings (it resets the state
         to qpos0 when it sees them, which would otherwise look like a teleport)."""
         d = self.data
-        return bool(self._warnings[self._BAD].any()
+        return bool(self.warning_counters[self.BAD_WARNINGS].any()
                     or not math.isfinite(float(d.qpos.sum() + d.qvel.sum())))

@@ -11,7 +11,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import fastloop
 from .controller.walker import Phase, Walker
+from .fastloop import FastLoop
 from .params import DEFAULT_PARAMS, Params
 from .plant import Plant
 from .terrain import Terrain
@@ -93,6 +95,9 @@ class Simulation:
             self.plant.set_terrain(terrain)
         self.walker = walker or Walker(params)
         self.set_sensor_noise(None)
+        self._fast = self._fast_loop()
+        self._tau_log = None
+        self.ticks = 0  # control ticks run since the simulation was made
         self.reset()
 
     def reset(self, terrain: Terrain | None = None) -> None:
@@ -123,19 +128,58 @@ class Simulation:
             tau = self.walker.step(t, *self._noisy_sensors(), p.ctrl)
         p.advance()
         self.time = t + self._dt  # what mj_step did to data.time (reading it costs ~1 µs)
+        self.ticks += 1
         return tau
 
     def run(self, n_ticks: int, check_every: int = 20) -> bool:
         """Run up to ``n_ticks`` ticks, checking for a fall every ``check_every`` and at the end.
 
-        Returns True if the robot fell (the run stops at the check that saw it).
+        Returns True if the robot fell (the run stops at the check that saw it). With exact
+        sensors the ticks between checks run in compiled code (``fastloop``: the same torques
+        as ``tick``, to the last bit); a MuJoCo error raises ``fastloop.SimulationError``.
+        ``record_torques()`` keeps every tick's torques.
         """
+        if self._rng is None and self._fast is not None:
+            if self._fast.plant is not self.plant:  # a plant swapped in: bind the loop to it
+                self._fast = self._fast_loop()
+            return self._run_fast(n_ticks, check_every)
         tick, check = self.tick, self.check_fall
+        log = self._tau_log
         for i in range(1, n_ticks + 1):
-            tick()
+            tau = tick()
+            if log is not None:
+                log.append(tau.copy())
             if (i % check_every == 0 or i == n_ticks) and check():
                 return True
         return False
+
+    def _run_fast(self, n_ticks: int, check_every: int) -> bool:
+        fast, walker, log = self._fast, self.walker, self._tau_log
+        buf = None if log is None else np.empty((n_ticks, 6))
+        done = 0
+        while done < n_ticks:  # a landing ends a call early: its record, then on
+            k, self.time, landed, reason = fast.run(walker, self.time, done, n_ticks,
+                                                    check_every, buf)
+            if log is not None:
+                log.extend(row.copy() for row in buf[:k])
+            done += k
+            self.ticks += k
+            if landed:
+                walker.record_landing()
+            if reason:
+                self.fallen, self.fall_reason = True, reason
+                return True
+        return False
+
+    def record_torques(self, on: bool = True) -> list | None:
+        """From now on keep every tick's torques (physical order) in the list returned."""
+        self._tau_log = [] if on else None
+        return self._tau_log
+
+    def _fast_loop(self) -> FastLoop | None:
+        if not fastloop.available():
+            return None
+        return FastLoop(self.plant, FALL_HIP_HEIGHT_M, FALL_TILT_RAD)
 
     def sensor_readings(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Encoders, joint velocities and touch forces as the controller last read them."""

@@ -79,6 +79,11 @@ class Terrain:
         """Ground inclination [deg] at ``x`` [m] (the segment's angle; right-continuous)."""
         return self._angles_list[self._index(x)]
 
+    def height_table(self) -> tuple[list[float], list[float], list[float]]:
+        """(segment starts, heights there, slopes) behind ``height``: the flat start first, the
+        course end last in the starts (one more start than slopes)."""
+        return list(self._xs_list), list(self._h_list), list(self._tans)
+
     @property
     def breakpoints(self) -> np.ndarray:
         """x [m] of every segment start, the flat start's excluded."""

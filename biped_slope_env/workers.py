@@ -1,4 +1,4 @@
-"""Worker processes that cannot deadlock, and jobs mapped over them (here or on a Ray cluster).
+"""Worker processes that cannot deadlock, and jobs mapped over them, here or on a Ray cluster.
 
 Forking a process that already runs threads copies its locks in whatever state they are in, and
 a lock held by a thread that does not exist in the child is never released: torch (its
@@ -9,7 +9,11 @@ single-threaded process instead; every pool and ``SubprocVecEnv`` of the project
 start method from here.
 
 Workers ignore SIGINT: Ctrl-C reaches the parent alone, which stops its workers and says so in
-one line (``map_jobs`` raises ``Interrupted`` with what finished).
+one line (``map_jobs`` raises ``Interrupted`` with what finished). With ``address``,
+``map_jobs`` runs each job as a Ray task on an existing cluster instead (Ray is the optional
+``sweep`` extra): the project must be installed on every node; the checkout's ``agents/``,
+``models/`` and scripts travel with the job (Ray's ``working_dir``), so relative paths to
+policies resolve there as here.
 """
 
 from __future__ import annotations
@@ -18,9 +22,34 @@ import multiprocessing as mp
 import signal
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
-__all__ = ["START_METHOD", "process_pool", "map_jobs", "Interrupted"]
+__all__ = ["START_METHOD", "process_pool", "map_jobs", "Interrupted", "ray_cluster",
+           "RAY_EXCLUDES", "interrupts_raise"]
 
 START_METHOD = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
+
+
+class interrupts_raise:
+    """Within it SIGINT and SIGTERM raise KeyboardInterrupt, whatever disposition the process
+    inherited (nohup, a background job and some CI start it with SIGINT ignored); restored
+    afterwards. Only in the main thread (a Ray Tune trial runs a command in another)."""
+
+    def __enter__(self):
+        import threading
+
+        self._old = {}
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self._old[sig] = signal.signal(sig, self._raise)
+        return self
+
+    @staticmethod
+    def _raise(signum, frame):
+        raise KeyboardInterrupt
+
+    def __exit__(self, *exc):
+        for sig, handler in self._old.items():
+            signal.signal(sig, handler)
+        return False
 
 
 def _ignore_sigint() -> None:
@@ -59,15 +88,61 @@ class Interrupted(KeyboardInterrupt):
         self.done, self.total = done, total
 
 
-def map_jobs(fn, jobs: list, workers: int = 1, progress=None) -> list:
-    """``[fn(j) for j in jobs]``, in order, in this process (``workers`` 1) or a local pool.
+# what a Ray job's working_dir leaves behind: the installed package comes from each node's own
+# install (with its compiled loop), and nothing else here is needed to walk a policy
+RAY_EXCLUDES = [".git", "biped_slope_env", "experiments", "docs", "tests", "runs", "results",
+                "figures", "**/__pycache__", "*.egg-info", "**/*.so"]
+
+
+def ray_cluster(address: str, root: str | None = None) -> dict:
+    """Connect to the Ray cluster at ``address`` (once per process), with this checkout as the
+    job's working_dir; what it is, for a manifest."""
+    import os
+
+    import ray
+
+    if not ray.is_initialized():
+        root = root or os.getcwd()
+        ray.init(address=address, include_dashboard=False, log_to_driver=False,
+                 runtime_env={"working_dir": root, "excludes": RAY_EXCLUDES})
+    nodes = [n for n in ray.nodes() if n.get("Alive")]
+    return {"address": address, "ray": ray.__version__, "nodes": len(nodes),
+            "cpus": int(ray.cluster_resources().get("CPU", 0)),
+            "node_ips": sorted({n.get("NodeManagerAddress", "") for n in nodes})}
+
+
+def _ray_map(fn, jobs: list, address: str, progress, done: dict) -> None:
+    import ray
+
+    ray_cluster(address)
+    task = ray.remote(num_cpus=1, max_retries=2)(fn)  # a worker lost: its job runs again
+    pending = {task.remote(job): i for i, job in enumerate(jobs)}
+    try:
+        while pending:
+            ready, _ = ray.wait(list(pending), num_returns=1)
+            for ref in ready:
+                done[pending.pop(ref)] = ray.get(ref)
+            if progress:
+                progress(len(ready))
+    except BaseException:
+        for ref in pending:
+            ray.cancel(ref, force=True)
+        raise
+
+
+def map_jobs(fn, jobs: list, workers: int = 1, progress=None, address: str | None = None) -> list:
+    """``[fn(j) for j in jobs]``, in order: in this process (``workers`` 1), a local pool, or
+    as Ray tasks on the cluster at ``address``.
 
     ``progress`` (a callable taking the count of newly finished jobs) is called as they
-    finish. On Ctrl-C the workers are stopped and ``Interrupted`` carries what finished.
+    finish. On Ctrl-C the workers (or tasks) are stopped and ``Interrupted`` carries what
+    finished.
     """
     done: dict[int, object] = {}
     try:
-        if workers == 1:
+        if address is not None:
+            _ray_map(fn, jobs, address, progress, done)
+        elif workers == 1:
             for i, job in enumerate(jobs):
                 done[i] = fn(job)
                 if progress:

@@ -7,11 +7,43 @@ import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering in the tests (before mujoco loads)
 
-import pytest
+import ctypes  # noqa: E402
 
-from biped_slope_env.params import DEFAULT_PARAMS
-from biped_slope_env.run import run_episode
-from biped_slope_env.terrain import Terrain
+import pytest  # noqa: E402
+
+from biped_slope_env.params import DEFAULT_PARAMS  # noqa: E402
+from biped_slope_env.run import Simulation, run_episode  # noqa: E402
+from biped_slope_env.terrain import Terrain  # noqa: E402
+
+
+class _LogConfig(ctypes.Structure):  # MuJoCo's mjLogConfig
+    _fields_ = [("logto_console", ctypes.c_ubyte), ("logto_file", ctypes.c_ubyte),
+                ("logfile", ctypes.c_char * 1024), ("topics", ctypes.c_int)]
+
+
+def _no_mujoco_log_file() -> None:
+    """MuJoCo writes its warnings to MUJOCO_LOG.TXT in the working directory; the tests that
+    provoke them run in the checkout, so the file is turned off for the test run."""
+    import mujoco
+
+    folder = os.path.dirname(mujoco.__file__)
+    name = next(f for f in sorted(os.listdir(folder)) if f.startswith("libmujoco."))
+    lib = ctypes.CDLL(os.path.join(folder, name))
+    lib.mju_getLogConfig.restype = _LogConfig
+    lib.mju_setLogConfig.argtypes = [_LogConfig]
+    config = lib.mju_getLogConfig()
+    config.logto_file = 0
+    lib.mju_setLogConfig(config)
+
+
+def pytest_configure(config):
+    _no_mujoco_log_file()
+    if not hasattr(config, "workerinput"):  # the main process, before any pytest-xdist worker
+        Simulation(DEFAULT_PARAMS).run(1)  # compile the controller once (numba caches it)
+
+
+def pytest_sessionstart(session):
+    _no_mujoco_log_file()  # in every pytest-xdist worker too
 
 
 @functools.cache

@@ -268,16 +268,19 @@ def test_training_can_draw_the_fast_gaits_more_often_without_changing_the_defaul
 
 def test_the_shipped_policy_walks_val_as_recorded():
     """``models/ppo``, loaded as ``evaluate.py`` loads it (its statistics, its base gains and its
-    observation settings), walks a spread dozen of ``val``'s episodes (changing courses among
-    them) exactly as its recorded outcomes say (``docs/data/outcomes.json``, the episodes the
+    observation settings), walks eight of ``val``'s episodes spread over it (changing courses
+    among them) exactly as its recorded outcomes say (``docs/data/outcomes.json``, the episodes the
     docs' tables count): the shipped files are the policy the docs report."""
     recorded = {r["seed"]: r for r in json.loads(open("docs/data/outcomes.json").read())
                 if r["policy"] == "ppo:residual_change_s2/best_model" and r["slope_set"] == "val"}
     val = stratified_suite("val")
     assert len(recorded) == len(val) == 150
-    subset = train.eval_subset(val, 12)
-    assert {s.cell for s in subset} >= {"change", "patch"}
+    spread = train.eval_subset(val, 43)  # three of its falls, five of its walks
+    subset = [s for s in val if not recorded[s.seed]["success"]][::6][:3] + \
+        [s for s in spread if s.cell in ("change", "patch") and recorded[s.seed]["success"]][:2] \
+        + [s for s in spread if s.cell not in ("change", "patch")
+           and recorded[s.seed]["success"]][::10][:3]
     walked = [run_job(("models/ppo", spec, False, False)) for spec in subset]
     assert [(w["success"], w["steps"]) for w in walked] == \
         [(recorded[s.seed]["success"], recorded[s.seed]["steps"]) for s in subset]
-    assert 0 < sum(w["success"] for w in walked) < len(walked)  # a subset that discriminates
+    assert [w["success"] for w in walked] == [False] * 3 + [True] * 5

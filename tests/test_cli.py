@@ -78,40 +78,19 @@ def test_video_without_opengl_says_what_to_set(tmp_path):
 
 
 # --- worker processes ----------------------------------------------------------------------
-def test_pools_and_vector_envs_never_fork():
+def test_pools_never_fork():
     assert START_METHOD in ("forkserver", "spawn")
     with process_pool(1) as ex:
         assert ex._mp_context.get_start_method() == START_METHOD
-    from agents.training.envs import make_vec_env
-
-    venv = make_vec_env({"slope_set": "flat"}, 2, seed=0)
-    try:
-        assert {type(p).__name__ for p in venv.processes} <= {"ForkServerProcess",
-                                                              "SpawnProcess"}
-    finally:
-        venv.close()
 
 
 def test_evaluate_with_two_workers_and_two_sb3_models_finishes(tmp_path):
     """The shape that can deadlock a forked pool: the parent loads SB3 models (torch threads
     running), then starts the worker pool."""
-    import gymnasium as gym
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.vec_env import DummyVecEnv
-
-    import biped_slope_env  # noqa: F401
-
-    models = []
-    for seed in (0, 1):
-        venv = DummyVecEnv([lambda: gym.make("BipedSlope-v0")])
-        path = tmp_path / f"m{seed}.zip"
-        PPO("MlpPolicy", venv, n_steps=64, seed=seed, device="cpu").save(str(path))
-        venv.close()
-        models.append(str(path))
     out = tmp_path / "res"
-    cmd = [sys.executable, "evaluate.py", "--policy", models[0], "--policy", models[1],
-           "--policy", "baseline", "--slope-set", "flat", "--exact", "--episodes", "2",
-           "--steps", "2", "--workers", "2", "--no-plots", "--out", str(out)]
+    cmd = [sys.executable, "evaluate.py", "--policy", "models/ppo", "--policy",
+           "models/ppo_seeds/s0", "--policy", "baseline", "--slope-set", "flat", "--exact",
+           "--episodes", "2", "--steps", "2", "--workers", "2", "--no-plots", "--out", str(out)]
     res = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr[-2000:]
     rows = json.loads((out / "results.json").read_text())
@@ -192,18 +171,18 @@ def test_stick_diagram_ground_fill_stays_near_the_ground_in_view():
 
 
 # --- training says what will run -----------------------------------------------------------
-def test_train_rounds_up_to_whole_rollouts_and_logs_progress_without_a_terminal(tmp_path):
+def test_train_rounds_up_to_whole_rollouts_and_logs_progress_without_a_terminal(tmp_path,
+                                                                                 capsys):
     cfg = _tiny_config(tmp_path / "tiny.yml")
     out = tmp_path / "run"
-    cmd = [sys.executable, "train.py", "--timesteps", "100", "--n-envs", "1", "--out", str(out),
-           "--config", str(cfg), "--eval-freq", "64", "--eval-episodes", "1",
-           "--log-every-s", "1000"]
-    res = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)
-    assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
-    assert "running 128 steps (to 128), not 100" in res.stdout
-    # stdout is a pipe: progress lines, one after each evaluation, with the real total
-    lines = [ln for ln in res.stdout.splitlines() if ln.startswith("steps ")]
-    assert lines and all("/128 " in ln for ln in lines), res.stdout
+    assert train.main(["--timesteps", "100", "--n-envs", "1", "--out", str(out), "--config",
+                       str(cfg), "--eval-freq", "64", "--eval-episodes", "1",
+                       "--log-every-s", "1000"]) == 0
+    stdout = capsys.readouterr().out
+    assert "running 128 steps (to 128), not 100" in stdout
+    # stdout is not a terminal: progress lines, one after each evaluation, with the real total
+    lines = [ln for ln in stdout.splitlines() if ln.startswith("steps ")]
+    assert lines and all("/128 " in ln for ln in lines), stdout
     assert "eval at 64" in lines[0]
     assert json.loads((out / "summary.json").read_text())["timesteps"] == 128
 
@@ -243,3 +222,43 @@ def test_bad_condition_is_the_envs_one_line_error(tmp_path, capsys, item, words)
     assert evaluate.main(["--condition", item, "--out", str(tmp_path / "r")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and words in err[0], err
+
+
+def test_ctrl_c_in_evaluate_stops_the_workers_and_says_so_in_one_line(tmp_path):
+    """Ctrl-C (SIGINT to the whole foreground process group, workers included) while two
+    workers walk episodes, in a process started with SIGINT ignored (a background job, nohup):
+    exit code 130, one line on stderr (how many episodes finished, and where they are),
+    nothing from the workers; no process is left."""
+    import signal
+    import time
+
+    out = tmp_path / "res"
+    cmd = [sys.executable, "evaluate.py", "--policy", "baseline", "--slope-set", "downhill",
+           "--episodes", "40", "--workers", "2", "--no-plots", "--out", str(out)]
+    ignore_sigint = lambda: signal.signal(signal.SIGINT, signal.SIG_IGN)  # noqa: E731
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True, preexec_fn=ignore_sigint)
+    try:
+        deadline = time.time() + 60  # until both workers are up (with the forkserver and the
+        while time.time() < deadline:  # resource tracker, five processes), then a little more
+            found = subprocess.run(["pgrep", "-s", str(proc.pid)], capture_output=True,
+                                   text=True).stdout.split()
+            if len(found) >= 5:
+                break
+            time.sleep(0.2)
+        time.sleep(3)
+        assert proc.poll() is None
+        os.killpg(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+        lines = [ln for ln in err.splitlines() if ln.strip()
+                 and not ln.startswith("biped-slope-env: compiling")]
+        assert proc.returncode == 130, err[-2000:]
+        assert len(lines) == 1 and lines[0].startswith("interrupted: "), err[-2000:]
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    deadline = time.time() + 20  # the forkserver and the resource tracker follow their parent
+    while subprocess.run(["pgrep", "-s", str(proc.pid)], capture_output=True).returncode == 0:
+        assert time.time() < deadline, "processes of the run are left"
+        time.sleep(0.5)

@@ -98,7 +98,9 @@ def test_vector_envs_sync_async_and_subproc():
         for i in range(2):
             np.testing.assert_array_equal(traj[:, i], ref[i])
     venv = make_vec_env("biped_slope_env:BipedSlope-v0", n_envs=2, seed=11,
-                        vec_env_cls=SubprocVecEnv)
+                        vec_env_cls=SubprocVecEnv, vec_env_kwargs={"start_method": START_METHOD})
+    # every vector env of the project is started as its pools are, never forked
+    assert {type(p).__name__ for p in venv.processes} <= {"ForkServerProcess", "SpawnProcess"}
     obs = venv.reset()
     np.testing.assert_array_equal(obs[0], ref[0][0])
     np.testing.assert_array_equal(obs[1], ref[1][0])

@@ -156,56 +156,68 @@ def test_same_seed_and_actions_identical_across_processes():
     assert hashlib.sha256(b"").hexdigest() not in digests
 
 
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
-def test_interrupted_training_saves_and_resumes_to_the_total(tmp_path, sig):
-    """Ctrl-C or SIGTERM saves and exits 130, even when the process inherited SIGINT ignored
-    (nohup, some CI); --resume --timesteps N then trains to N in total: PPO continues from its
-    last whole rollout (the steps of a rollout cut short were never learned from). The child
-    is killed whatever happens here."""
+def test_interrupted_training_saves_and_resumes_to_the_total(tmp_path):
+    """Ctrl-C saves and exits 130, even when the process inherited SIGINT ignored (nohup, some
+    CI); so does SIGTERM, sent to the resumed run; --resume --timesteps N then trains to N in
+    total: PPO continues from its last whole rollout (the steps of a rollout cut short were
+    never learned from). Every child is killed whatever happens here."""
     raw = yaml.safe_load((ROOT / "agents" / "configs" / "ppo.yml").read_text())
     raw["BipedSlope-v0"].update(n_envs=1, n_steps=64, batch_size=32, n_epochs=1,
                                 env_kwargs={"slope_set": "train"})
     cfg = tmp_path / "cfg.yml"
     cfg.write_text(yaml.safe_dump(raw))
     out = tmp_path / "run"
-    cmd = [sys.executable, "train.py", "--timesteps", "100000", "--n-envs", "1", "--out",
-           str(out), "--config", str(cfg), "--checkpoint-freq", "64", "--eval-freq", "100000",
-           "--no-progress"]
-    ignore_sigint = lambda: signal.signal(signal.SIGINT, signal.SIG_IGN)  # noqa: E731
-    procs = []
-    try:
-        proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                preexec_fn=ignore_sigint, start_new_session=True)
-        procs.append(proc)
+
+    def command(total: int, *extra: str) -> list[str]:
+        return [sys.executable, "train.py", "--timesteps", str(total), "--n-envs", "1",
+                "--out", str(out), "--config", str(cfg), "--checkpoint-freq", "64",
+                "--eval-freq", "100000", "--no-progress", *extra]
+
+    def interrupt(proc, sig, checkpoint: str) -> dict:
         deadline = time.time() + 300
-        while not (out / "checkpoints" / "model_128_steps.zip").exists() \
+        while not (out / "checkpoints" / checkpoint).exists() \
                 and time.time() < deadline and proc.poll() is None:
             time.sleep(0.2)
         time.sleep(0.3)  # into the next rollout, so that it is cut short
-        assert proc.poll() is None, proc.stdout.read().decode()[-2000:]
+        assert proc.poll() is None, proc.stdout.read()[-2000:]
         os.kill(proc.pid, sig)
         output, _ = proc.communicate(timeout=120)
-        assert proc.returncode == 130, output.decode()[-2000:]
-        summary = json.loads((out / "summary.json").read_text())
-        assert summary["interrupted"] and summary["timesteps"] >= 128
-        assert (out / "model.zip").exists() and (out / "vecnormalize.pkl").exists()
+        assert proc.returncode == 130, output[-2000:]
         assert not list(out.glob(".*tmp*"))  # no half-written files left behind
-        learned = summary["timesteps"] - summary["timesteps"] % 64
+        summary = json.loads((out / "summary.json").read_text())
+        assert summary["interrupted"] and (out / "model.zip").exists()
+        return summary
+
+    ignore_sigint = lambda: signal.signal(signal.SIGINT, signal.SIG_IGN)  # noqa: E731
+    procs = []
+
+    def start(*args, **kwargs):
+        proc = subprocess.Popen(*args, cwd=ROOT, stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT, text=True, start_new_session=True,
+                                **kwargs)
+        procs.append(proc)
+        return proc
+
+    try:
+        first = interrupt(start(command(100000), preexec_fn=ignore_sigint), signal.SIGINT,
+                          "model_128_steps.zip")
+        assert first["timesteps"] >= 128
+        learned = first["timesteps"] - first["timesteps"] % 64
+        second = interrupt(start(command(100000, "--resume")), signal.SIGTERM,
+                           f"model_{learned + 128}_steps.zip")
+        learned = second["timesteps"] - second["timesteps"] % 64
         target = learned + 128
-        resumed = subprocess.Popen([*cmd[:3], str(target), *cmd[4:], "--resume"], cwd=ROOT,
-                                   stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                                   start_new_session=True)
-        procs.append(resumed)
-        text, _ = resumed.communicate(timeout=600)
-        assert resumed.returncode == 0, text[-2000:]
-        if summary["timesteps"] % 64:
+        last = start(command(target, "--resume"))
+        text, _ = last.communicate(timeout=600)
+        assert last.returncode == 0, text[-2000:]
+        if second["timesteps"] % 64:
             assert f"{learned:,} learned from" in text, text
         assert json.loads((out / "summary.json").read_text())["timesteps"] == target
     finally:
-        for p in procs:
-            if p.poll() is None:
-                os.killpg(p.pid, signal.SIGKILL)
-                p.wait()
+        for proc in procs:
+            if proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
 
 
 def test_a_run_stopped_before_its_first_rollout_claims_no_shares():

@@ -30,8 +30,11 @@ BipedSlope-v0:
   action_offset: models/contenders/constant_strat.json
   learning_wrapper:
     agents.training.envs.ResidualCost: {cost: 1.0}
-  # model selection: 43 of val's 150 episodes (spread over its cells) every 3k decisions
+  # model selection every 3k decisions: 43 of val's 150 episodes spread over its cells, less
+  # the 22 that every evaluation of the recipe's ten recorded runs walked (they separate no
+  # checkpoints: without them all ten choose the same checkpoint; agents.training.selection)
   eval_sets: [val]
   eval_episodes: 43
+  eval_skip: agents/configs/val_saturated.json
   eval_freq: 3000
   checkpoint_freq: 3000

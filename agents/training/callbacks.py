@@ -99,18 +99,28 @@ def time_shares_callback(eval_cb):
             super().__init__()
             self.rollout_s = self.update_s = 0.0
             self._t_start = self._t_end = self._t0 = None
-            self._env_s0 = None
+            self._env_s0 = self._steps0 = None
+            self._ticks0 = self.ticks = 0
             self.env_s = 0.0
 
         def _on_training_start(self) -> None:
             self._t0 = time.perf_counter()
             self._env_s0 = self._env_clock()
+            self._ticks0 = self._env_ticks()
+            self._steps0 = self.num_timesteps
+            self.ticks = 0
 
         def _env_clock(self) -> float:
             try:
                 return float(sum(self.training_env.get_attr("sim_seconds")))
             except (AttributeError, EOFError, BrokenPipeError, OSError):
                 return 0.0
+
+        def _env_ticks(self) -> int:
+            try:
+                return int(sum(self.training_env.get_attr("sim_ticks")))
+            except (AttributeError, EOFError, BrokenPipeError, OSError):
+                return 0
 
         def _on_rollout_start(self) -> None:
             now = time.perf_counter()
@@ -122,6 +132,7 @@ def time_shares_callback(eval_cb):
             self._t_end = time.perf_counter()
             self.rollout_s += self._t_end - self._t_start
             self.env_s = self._env_clock() - (self._env_s0 or 0.0)
+            self.ticks = self._env_ticks() - self._ticks0
 
         def _on_step(self) -> bool:
             return True
@@ -132,6 +143,7 @@ def time_shares_callback(eval_cb):
             glue = self.rollout_s - eval_cb.eval_s - self.env_s if n_envs == 1 else None
             return dict(wall_s=wall, env_s=self.env_s, eval_s=eval_cb.eval_s,
                         update_s=self.update_s, glue_s=glue, rollout_s=self.rollout_s,
+                        decisions=self.num_timesteps - (self._steps0 or 0), ticks=self.ticks,
                         learner_share=(1.0 - self.env_s / wall) if wall > 0 and n_envs == 1
                         else None)
 

@@ -17,7 +17,8 @@ Beyond the zoo's keys, what ``train.py`` needs to reproduce a run from the confi
   sees (the benchmark scores success). ``env_wrapper`` wraps the training envs only: it is
   where their episodes come from;
 - ``init_from``: a run folder to start from (its best model and observation statistics);
-- ``eval_sets``, ``eval_episodes``, ``eval_freq``, ``checkpoint_freq``: model selection.
+- ``eval_sets``, ``eval_episodes``, ``eval_skip``, ``eval_freq``, ``checkpoint_freq``: model
+  selection (``eval_skip``: a file of selection episodes not to walk, ``training.selection``).
 
 Wrappers and callbacks are named by import path, in the zoo's three forms: ``module.Class``,
 ``{module.Class: {arg: value}}``, or a list of these. Each is imported and its arguments bound
@@ -43,7 +44,7 @@ DEFAULT_CONFIG = CONFIG_DIR / "ppo.yml"
 # keys that are not the algorithm's own arguments
 RUN_KEYS = ("n_envs", "n_timesteps", "normalize", "env_kwargs", "policy", "env_wrapper",
             "callback", "learning_wrapper", "action_offset", "init_from", "eval_sets",
-            "eval_episodes", "eval_freq", "checkpoint_freq", "algo")
+            "eval_episodes", "eval_skip", "eval_freq", "checkpoint_freq", "algo")
 ALGOS = ("ppo", "sac", "tqc")
 MAX_BASES = 10
 
@@ -198,13 +199,14 @@ def load_config(path: str | pathlib.Path = DEFAULT_CONFIG) -> dict:
         "init_from": hp.get("init_from"),
         "eval_sets": list(eval_sets),
         "eval_episodes": _positive_int(hp.get("eval_episodes"), where, "eval_episodes"),
+        "eval_skip": hp.get("eval_skip"),
         "eval_freq": _positive_int(hp.get("eval_freq", 10_000), where, "eval_freq"),
         "checkpoint_freq": _positive_int(hp.get("checkpoint_freq", 20_000), where,
                                          "checkpoint_freq"),
         "resolved": resolved,
         "chain": chain,
     }
-    for key in ("action_offset", "init_from"):
+    for key in ("action_offset", "init_from", "eval_skip"):
         if cfg[key] is not None and not isinstance(cfg[key], str):
             raise ValueError(f"{where}: {key} must be a path, got {cfg[key]!r}")
     norm = hp.get("normalize", False)

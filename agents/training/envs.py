@@ -33,12 +33,17 @@ QUALIFIED_ID = f"biped_slope_env:{ENV_ID}"  # imports the package in worker proc
 
 
 class SimClock(gym.Wrapper):
-    """Seconds spent inside the wrapped env's ``step`` and ``reset`` (``sim_seconds``): how a
-    run's time splits between simulation and learner (``callbacks.time_shares_callback``)."""
+    """Seconds spent inside the wrapped env's ``step`` and ``reset`` (``sim_seconds``), and the
+    control ticks simulated (``sim_ticks``): how a run's time splits between simulation and
+    learner (``callbacks.time_shares_callback``)."""
 
     def __init__(self, env: gym.Env) -> None:
         super().__init__(env)
         self.sim_seconds = 0.0
+
+    @property
+    def sim_ticks(self) -> int:
+        return self.env.unwrapped.sim.ticks
 
     def reset(self, **kwargs):
         t0 = time.perf_counter()

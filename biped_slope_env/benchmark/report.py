@@ -22,6 +22,7 @@ import datetime
 import importlib.metadata
 import io
 import json
+import os
 import pathlib
 import platform
 import subprocess
@@ -230,17 +231,21 @@ def git_commit(where: str | pathlib.Path | None = None) -> str | None:
     return head.stdout.strip() + ("+dirty" if dirty else "")
 
 
-def manifest(argv: list[str] | None, seed: int | None, files: list[str]) -> dict:
-    """What produced a folder of results, for whoever reads it later."""
+def manifest(argv: list[str] | None, seed: int | None, files: list[str],
+             cluster: dict | None = None) -> dict:
+    """What produced a folder of results, for whoever reads it later (``cluster``: the Ray
+    cluster the episodes ran on; None for this machine)."""
     argv = sys.argv if argv is None else argv
     return {"command": " ".join(argv), "argv": list(argv), "seed": seed,
             "date_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
-            "git_commit": git_commit(), "versions": package_versions(), "files": files}
+            "git_commit": git_commit(), "versions": package_versions(), "files": files,
+            "ran_on": cluster or {"machine": platform.node(), "cpus": os.cpu_count()}}
 
 
 def write_results(out: str | pathlib.Path, rows: list[dict], per_episode: list[dict],
                   argv: list[str] | None = None, seed: int | None = None,
-                  other_files: list[pathlib.Path] = ()) -> list[pathlib.Path]:
+                  other_files: list[pathlib.Path] = (),
+                  cluster: dict | None = None) -> list[pathlib.Path]:
     """Write ``RESULT_FILES`` into ``out``; return their paths, in that order.
 
     ``other_files`` (plots, a video) were written into ``out`` before; the manifest lists them.
@@ -251,7 +256,7 @@ def write_results(out: str | pathlib.Path, rows: list[dict], per_episode: list[d
     texts = (json.dumps(rows, indent=2, default=float), csv_text(rows),
              markdown_table(rows) + "\n" + paired_table(rows) + "\n" + cell_table(rows),
              json.dumps(per_episode, indent=2, default=float),
-             json.dumps(manifest(argv, seed, files), indent=2))
+             json.dumps(manifest(argv, seed, files, cluster), indent=2))
     for path, text in zip(paths, texts, strict=True):
         atomic_write_text(path, text)
     return paths

@@ -137,16 +137,20 @@ class Walker:
         """
         tau = self._tau
         if gait_tick(t, q, qd, touch, self._ws, PERM, tau if out is None else out):
-            s = self._s
-            self.records.append(StepRecord(
-                step=int(s[State.rec_step]), t_land_s=float(s[State.rec_t_land]),
-                first_contact=gait.FIRST_CONTACT[int(s[State.rec_first])],
-                heel_strike_deg=math.degrees(s[State.rec_heel_strike]),
-                estimate_deg=math.degrees(s[State.rec_est]), support=int(s[State.rec_support]),
-                arc_blocked=bool(s[State.rec_blocked]), replaced=bool(s[State.rec_replaced]),
-                on_edge=bool(s[State.rec_on_edge]),
-                rocked_back=bool(s[State.rec_rocked_back])))
+            self.record_landing()
         return tau
+
+    def record_landing(self) -> None:
+        """Append the landing the last tick reported (its ``rec_*`` state) to ``records``: a
+        loop that runs ticks in compiled code (``fastloop``) calls this after a landing."""
+        s = self._s
+        self.records.append(StepRecord(
+            step=int(s[State.rec_step]), t_land_s=float(s[State.rec_t_land]),
+            first_contact=gait.FIRST_CONTACT[int(s[State.rec_first])],
+            heel_strike_deg=math.degrees(s[State.rec_heel_strike]),
+            estimate_deg=math.degrees(s[State.rec_est]), support=int(s[State.rec_support]),
+            arc_blocked=bool(s[State.rec_blocked]), replaced=bool(s[State.rec_replaced]),
+            on_edge=bool(s[State.rec_on_edge]), rocked_back=bool(s[State.rec_rocked_back])))
 
     # --- what the controller believes (read from its state) ---------------------------------
     support = _state(State.support, "support leg (0 left, 1 right)", int)

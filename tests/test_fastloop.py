@@ -1,0 +1,49 @@
+"""The compiled loop: the same ticks as Python's, and MuJoCo's errors as Python exceptions."""
+
+from __future__ import annotations
+
+import pathlib
+
+import numpy as np
+import pytest
+
+from biped_slope_env import fastloop
+from biped_slope_env.params import DEFAULT_PARAMS
+from biped_slope_env.plant import Plant
+from biped_slope_env.run import Simulation
+from biped_slope_env.terrain import Terrain
+
+pytestmark = pytest.mark.skipif(not fastloop.available(), reason="the C loop is not built")
+
+
+def test_the_compiled_loop_gives_the_python_ticks_to_the_last_bit():
+    """4 s of walking onto the paper's slope, a landing among them: every torque, the landing
+    records, the clock and the final state equal the tick-by-tick loop's."""
+    terrain = Terrain([(0.22, 7.18)])
+    fast, slow = Simulation(DEFAULT_PARAMS, terrain), Simulation(DEFAULT_PARAMS, terrain)
+    slow._fast = None  # Python, tick by tick
+    logs = fast.record_torques(), slow.record_torques()
+    for sim in (fast, slow):
+        for n in (200, 37, 1, 2000, 3000, 2762):  # batches that do and do not end on a check
+            assert not sim.run(n)
+    assert len(fast.walker.records) >= 1
+    assert np.array_equal(np.array(logs[0]), np.array(logs[1])) and len(logs[0]) == 8000
+    assert fast.walker.records == slow.walker.records
+    assert fast.time == slow.time
+    assert np.array_equal(fast.plant.data.qpos, slow.plant.data.qpos)
+
+
+def test_a_mujoco_error_in_the_compiled_loop_is_a_named_python_exception(tmp_path,
+                                                                         monkeypatch):
+    """A model whose arena is too small overflows MuJoCo's stack in the first contact-rich
+    step: inside the compiled loop that is ``SimulationError`` with MuJoCo's message, not an
+    exit or an abort; nothing goes to MUJOCO_LOG.TXT; and the process steps on afterwards."""
+    monkeypatch.chdir(tmp_path)
+    small = Plant(DEFAULT_PARAMS, Terrain([]), arena="17K")
+    sim = Simulation(DEFAULT_PARAMS, plant=small)
+    assert sim._fast is not None
+    with pytest.raises(fastloop.SimulationError, match="mj_stackAlloc: out of memory"):
+        sim.run(2000)
+    assert not pathlib.Path("MUJOCO_LOG.TXT").exists()
+    ok = Simulation(DEFAULT_PARAMS, Terrain([]))  # the loop still works for a sound model
+    assert not ok.run(2000)
