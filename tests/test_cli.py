@@ -262,3 +262,14 @@ def test_ctrl_c_in_evaluate_stops_the_workers_and_says_so_in_one_line(tmp_path):
     while subprocess.run(["pgrep", "-s", str(proc.pid)], capture_output=True).returncode == 0:
         assert time.time() < deadline, "processes of the run are left"
         time.sleep(0.5)
+
+
+def test_options_a_fixed_suite_ignores_are_named_and_ignored():
+    args = evaluate.parse_args(["--slope-set", "val", "--episodes", "2", "--exact", "--steps",
+                                "5"])
+    assert evaluate.fixed_suite_warnings(args) == [
+        "warning: --episodes, --exact, --steps do not apply to the fixed suite val: it walks "
+        "its 150 episodes as defined"]
+    (name, specs), = evaluate.build_sets(args)
+    assert len(specs) == 150 and {s.conditions["course_steps"] for s in specs} == {14}
+    assert evaluate.fixed_suite_warnings(evaluate.parse_args(["--slope-set", "val"])) == []
