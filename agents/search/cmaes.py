@@ -1,24 +1,34 @@
-"""Black-box search (CMA-ES) for the contenders: the best constant and the best gain schedule.
+"""Black-box search (IPOP-CMA-ES) for the contenders: the best constant and a contextual schedule.
 
-    python -m agents.search --kind constant --out models/contenders/constant_strat.json
-    python -m agents.search --kind schedule --t-grid 1.0,2.0,3.0 \\
-        --out models/contenders/searched_T.json
+    python -m agents.search --kind constant --budget 4000 --out models/contenders/constant_ipop.json
+    python -m agents.search --kind context --start models/contenders/constant_ipop.json \\
+        --load-estimator models/contenders/load_estimator.json --budget 4000 \\
+        --out models/contenders/context.json
 
-What makes the result stand out from noise:
-- **common random numbers on a fixed stratified set**: every candidate of every generation
-  walks the same episodes, the ``train`` role of ``benchmark/stratified.py`` (one per cell and
-  the change courses, ``--per-cell``/``--change``), so candidates differ by their gains only;
-- **fitness by success first**: the success rate, with the mean return (scaled to well under
-  one episode's worth) breaking ties;
-- **selection on val, and on val only**: the best candidates of the last two generations and
-  CMA-ES's final mean are walked on ``val``; the best there (success, then return) is
-  written. ``heldout`` is never touched here.
+A contender must be searched as hard as the learner it is compared with is trained, on the same
+draws:
 
-Every generation is appended to ``<out>.progress.json`` (the search curve) and the optimiser's
-state to ``<out>.cma.pkl``; ``--resume`` continues an interrupted search from there.
-A constant is a residual action (``agents.policies.constant``); a schedule interpolates one
-action per point of ``--t-grid`` over the controller's own gait period
-(``agents.policies.schedule``).
+- **a budget in episodes** (``--budget``), at least the learner's training episodes, recorded in
+  the file (``budget_episodes``);
+- **fresh draws every generation**: ``--episodes`` new ``train``-role episodes drawn as the
+  learners draw theirs (``stratified.draw_episode``, ``CHANGE_MIX``, the second changing-course
+  design), and **common random numbers within a generation**: every candidate walks the same
+  ones, so candidates differ by their gains, not their luck;
+- **restarts with a growing population** (IPOP-CMA-ES: ``--restarts`` more runs of pycma's
+  ``CMAEvolutionStrategy``, each from the best point so far with twice the population), the
+  budget shared equally between the runs; a run ends early when pycma stops it;
+- **fitness by success first**, the mean return (scaled to under one episode's worth) breaking
+  ties;
+- **selection on val, and val only**: each run's final mean and best candidate of its last
+  three generations (and the start point) walk all of ``val``; the best there is written.
+
+Kinds: ``constant``, one residual action; ``context``, a schedule over what the controller knows
+at each decision (its gait period T, its load estimate and its slope estimate): a piecewise-
+linear function of T (knots at 1, 2 and 3 s) plus a linear term in each of the load and the
+slope, laid on the schedule's grid (T x load 0, 5 kg x slope -10, +10 deg), exact inside it. The
+constant is the context schedule with its linear terms at zero, which is where the search starts.
+Every generation is appended to ``<out>.progress.json``; the optimiser's state to ``<out>.cma.pkl``,
+from which ``--resume`` continues. ``--address`` runs the episodes as Ray tasks on a cluster.
 """
 
 from __future__ import annotations
@@ -33,126 +43,248 @@ import time
 import numpy as np
 
 from biped_slope_env.fileio import atomic_path, atomic_write_text
-from biped_slope_env.workers import process_pool
+from biped_slope_env.workers import map_jobs
 
 RETURN_SCALE = 1e-5  # return's weight in the fitness: ties in success only
+DRAW_BASE = 40_000  # the train-role streams of these searches: [DRAW_BASE, seed, generation]
+T_KNOTS_S = (1.0, 2.0, 3.0)
+LOAD_KNOTS_KG = (0.0, 5.0)
+SLOPE_KNOTS_DEG = (-10.0, 10.0)
+CONTEXT_INPUTS = ("step_period_s", "load_estimate_kg", "slope_estimate_deg")
 
 
-def make_policy(kind: str, x, t_grid):
+def dims(kind: str) -> int:
+    return 6 if kind == "constant" else 6 * (len(T_KNOTS_S) + 2)
+
+
+def bounds(kind: str) -> tuple[list[float], list[float]]:
+    """The search box: actions within [-1, 1]; a context schedule's linear terms within ±2 (the
+    change of the action across the whole load or slope axis)."""
+    if kind == "constant":
+        return [-1.0] * 6, [1.0] * 6
+    n_level = 6 * len(T_KNOTS_S)
+    return [-1.0] * n_level + [-2.0] * 12, [1.0] * n_level + [2.0] * 12
+
+
+def context_table(x) -> np.ndarray:
+    """The schedule's actions on its grid (T x load x slope, C order) from the search vector:
+    the T knots' actions, then the load's and the slope's linear terms."""
+    x = np.asarray(x, dtype=float)
+    level = x[:18].reshape(len(T_KNOTS_S), 6)
+    d_load, d_slope = x[18:24], x[24:30]
+    table = np.empty((len(T_KNOTS_S), 2, 2, 6))
+    for i in range(len(T_KNOTS_S)):
+        for j, lj in enumerate((-0.5, 0.5)):
+            for k, sk in enumerate((-0.5, 0.5)):
+                table[i, j, k] = level[i] + lj * d_load + sk * d_slope
+    return np.clip(table, -1.0, 1.0)
+
+
+def start_vector(kind: str, action) -> np.ndarray:
+    a = np.asarray(action, dtype=float)
+    return a.copy() if kind == "constant" else np.concatenate([np.tile(a, 3), np.zeros(12)])
+
+
+def make_policy(kind: str, x, estimator=None):
     from agents.policies import ConstantPolicy, SchedulePolicy
 
-    x = np.clip(np.asarray(x, dtype=float), -1.0, 1.0)
     if kind == "constant":
-        return ConstantPolicy(x)
-    return SchedulePolicy(["step_period_s"], [t_grid], x.reshape(len(t_grid), 6))
+        return ConstantPolicy(np.clip(np.asarray(x, dtype=float), -1.0, 1.0))
+    return SchedulePolicy(list(CONTEXT_INPUTS), [T_KNOTS_S, LOAD_KNOTS_KG, SLOPE_KNOTS_DEG],
+                          context_table(x).reshape(-1, 6), load_estimator=estimator)
 
 
 def _episode(args) -> tuple[bool, float]:
     from biped_slope_env.benchmark import run_policy_episode
 
-    kind, x, t_grid, spec = args
-    policy = make_policy(kind, x, t_grid)
+    kind, x, estimator, spec = args
+    policy = make_policy(kind, x, estimator)
     r = run_policy_episode(policy, spec, env_kwargs=getattr(policy, "env_kwargs", None))
     return bool(r["success"]), float(r["return"])
 
 
-def score(pool, kind: str, cands, t_grid, specs) -> np.ndarray:
+def score(kind: str, cands, estimator, specs, workers: int, address: str | None) -> np.ndarray:
     """(candidates, 2): success rate and mean return of each candidate on ``specs``."""
-    jobs = [(kind, np.asarray(c).tolist(), t_grid, s) for c in cands for s in specs]
-    res = np.array(list(pool.map(_episode, jobs)), dtype=float).reshape(len(cands), len(specs), 2)
-    return res.mean(axis=1)
+    jobs = [(kind, np.asarray(c).tolist(), estimator, s) for c in cands for s in specs]
+    res = np.array(map_jobs(_episode, jobs, workers, address=address), dtype=float)
+    return res.reshape(len(cands), len(specs), 2).mean(axis=1)
 
 
-def _key(sr) -> float:
+def key(sr) -> float:
     return float(sr[0] + RETURN_SCALE * sr[1])
+
+
+def generation_draw(seed: int, generation: int, n: int) -> list:
+    """The fresh train-role episodes of one generation: drawn as the learners draw theirs."""
+    from biped_slope_env.benchmark.stratified import CHANGE_MIX, draw_episode
+
+    rng = np.random.default_rng([DRAW_BASE, seed, generation])
+    return [draw_episode(rng, *CHANGE_MIX, design=2) for _ in range(n)]
+
+
+class Search:
+    """The IPOP state: the runs so far, the current optimiser, the history and the budget."""
+
+    def __init__(self, kind: str, x0, sigma: float, popsize: int, budget: int, restarts: int,
+                 seed: int) -> None:
+        self.kind, self.sigma, self.budget, self.restarts, self.seed = (kind, sigma, budget,
+                                                                        restarts, seed)
+        self.x0 = np.asarray(x0, dtype=float)
+        self.popsize0 = popsize or 4 + int(3 * np.log(dims(kind)))
+        self.run, self.used, self.generation, self.history = 0, 0, 0, []
+        self.best = (-np.inf, self.x0.tolist())  # (key, x) over every generation
+        self.finalists: list[dict] = []
+        self.es = self._new_run()
+
+    def _new_run(self):
+        import cma
+
+        lo, hi = bounds(self.kind)
+        start = self.x0 if self.run == 0 else np.asarray(self.best[1])
+        opts = {"bounds": [lo, hi], "popsize": self.popsize0 * 2 ** self.run,
+                "seed": self.seed * 100 + self.run + 1, "verbose": -9}
+        self.run_used = 0
+        return cma.CMAEvolutionStrategy(start, self.sigma, opts)
+
+    def share(self) -> float:
+        return self.budget / (self.restarts + 1)
+
+    def done(self) -> bool:
+        return self.used >= self.budget
+
+    def step(self, n_episodes: int, estimator, workers: int, address: str | None) -> dict:
+        cands = self.es.ask()
+        if self.generation == 0:
+            cands[0] = self.x0.copy()  # the starting point is always scored
+        specs = generation_draw(self.seed, self.generation, n_episodes)
+        sr = score(self.kind, cands, estimator, specs, workers, address)
+        self.es.tell(cands, [-key(r) for r in sr])
+        walked = len(cands) * len(specs)
+        self.used += walked
+        self.run_used += walked
+        i = int(np.argmax([key(r) for r in sr]))
+        entry = dict(generation=self.generation, run=self.run, popsize=len(cands),
+                     episodes=len(specs), best_success=float(sr[i, 0]),
+                     best_return=float(sr[i, 1]), mean_success=float(sr[:, 0].mean()),
+                     best_x=np.asarray(cands[i]).tolist(),
+                     mean_x=np.asarray(self.es.mean).tolist(), used_episodes=self.used)
+        self.history.append(entry)
+        if key(sr[i]) > self.best[0]:
+            self.best = (key(sr[i]), np.asarray(cands[i]).tolist())
+        self.generation += 1
+        if (self.es.stop() or self.run_used >= self.share()) and not self.done():
+            self._close_run()
+            self.run += 1
+            self.es = self._new_run()
+        elif self.done():
+            self._close_run()
+        return entry
+
+    def _close_run(self) -> None:
+        mine = [h for h in self.history if h["run"] == self.run]
+        last = max(mine[-3:], key=lambda h: h["best_success"] + RETURN_SCALE * h["best_return"])
+        self.finalists += [dict(run=self.run, what="final mean",
+                                x=np.asarray(self.es.result.xfavorite).tolist()),
+                           dict(run=self.run, what=f"best of generation {last['generation']}",
+                                x=last["best_x"])]
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--kind", choices=("constant", "schedule"), required=True)
+    ap.add_argument("--kind", choices=("constant", "context"), required=True)
     ap.add_argument("--out", required=True, help="the JSON file to write")
-    ap.add_argument("--t-grid", default="1.0,2.0,3.0",
-                    help="schedule: gait periods [s] of the table's points (default: %(default)s)")
-    ap.add_argument("--generations", type=int, default=6)
-    ap.add_argument("--popsize", type=int, default=8)
-    ap.add_argument("--sigma", type=float, default=0.4, help="initial step (action units)")
-    ap.add_argument("--per-cell", type=int, default=1, help="train episodes per cell")
-    ap.add_argument("--change", type=int, default=6, help="train change courses")
+    ap.add_argument("--budget", type=int, default=4000,
+                    help="train-role episodes the search walks in all (default: %(default)s)")
+    ap.add_argument("--episodes", type=int, default=20,
+                    help="fresh episodes per generation, walked by every candidate "
+                         "(default: %(default)s)")
+    ap.add_argument("--restarts", type=int, default=2,
+                    help="IPOP restarts after the first run (default: %(default)s)")
+    ap.add_argument("--popsize", type=int, default=0,
+                    help="the first run's population (default: pycma's, 4 + 3 ln n)")
+    ap.add_argument("--sigma", type=float, default=0.3, help="initial step (action units)")
     ap.add_argument("--start", default=None,
                     help="a constant-gains JSON to start from (default: the hand-tuned gains)")
+    ap.add_argument("--load-estimator", default=None, metavar="JSON",
+                    help="context: the load estimate's calibration "
+                         "(python -m agents.search.load_estimator)")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--address", default=None, help="run the episodes on this Ray cluster")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--resume", action="store_true", help="continue from <out>.cma.pkl")
     args = ap.parse_args(argv)
-    import cma
     from tqdm import tqdm
 
     from biped_slope_env.benchmark.stratified import stratified_suite
 
-    t_grid = [float(v) for v in args.t_grid.split(",")] if args.kind == "schedule" else []
-    if args.kind == "schedule" and (len(t_grid) < 2 or sorted(t_grid) != t_grid):
-        ap.error("--t-grid needs at least two increasing periods")
+    estimator = None
+    if args.kind == "context":
+        if not args.load_estimator:
+            ap.error("--kind context needs --load-estimator")
+        estimator = json.loads(pathlib.Path(args.load_estimator).read_text())["weights"]
     out = pathlib.Path(args.out)
-    progress_path = out.with_suffix(".progress.json")
-    state_path = out.with_suffix(".cma.pkl")
-    train = stratified_suite("train", args.per_cell, args.change)
-    dims = 6 * max(1, len(t_grid))
+    progress_path, state_path = out.with_suffix(".progress.json"), out.with_suffix(".cma.pkl")
     x0 = np.zeros(6)
     if args.start:
         x0 = np.asarray(json.loads(pathlib.Path(args.start).read_text())["action"], float)
     if args.resume and state_path.exists():
         with open(state_path, "rb") as f:
-            es, history = pickle.load(f)
+            search = pickle.load(f)
+        print(f"resuming at generation {search.generation}, {search.used} episodes walked",
+              file=sys.stderr)
     else:
-        opts = {"bounds": [-1, 1], "popsize": args.popsize, "seed": args.seed + 1,
-                "verbose": -9}
-        es = cma.CMAEvolutionStrategy(np.tile(x0, dims // 6), args.sigma, opts)
-        history = []
+        search = Search(args.kind, start_vector(args.kind, x0), args.sigma, args.popsize,
+                        args.budget, args.restarts, args.seed)
     t0 = time.time()
-    print(f"{args.kind}: {dims} numbers, {len(train)} train episodes per candidate "
-          f"(common to all), popsize {args.popsize}", file=sys.stderr)
-    with process_pool(args.workers) as pool:
-        for gen in tqdm(range(len(history), args.generations), desc="CMA-ES generations"):
-            cands = es.ask()
-            if gen == 0:
-                cands[0] = np.tile(x0, dims // 6)  # the starting point is always scored
-            sr = score(pool, args.kind, cands, t_grid, train)
-            es.tell(cands, [-_key(r) for r in sr])
-            best = int(np.argmax([_key(r) for r in sr]))
-            history.append(dict(generation=gen, best_success=float(sr[best, 0]),
-                                best_return=float(sr[best, 1]),
-                                mean_success=float(sr[:, 0].mean()),
-                                start_success=float(sr[0, 0]) if gen == 0 else None,
-                                best_x=np.asarray(cands[best]).tolist(),
-                                wall_s=time.time() - t0))
-            tqdm.write(f"gen {gen}: best train success {sr[best, 0]:.3f} (return "
-                       f"{sr[best, 1]:.0f}), mean {sr[:, 0].mean():.3f}")
+    print(f"{args.kind}: {dims(args.kind)} numbers, {args.episodes} fresh episodes per "
+          f"generation, budget {args.budget} episodes, {args.restarts} restarts",
+          file=sys.stderr)
+    with tqdm(total=args.budget, initial=search.used, desc="episodes", disable=None) as bar:
+        while not search.done():
+            before = search.used
+            h = search.step(args.episodes, estimator, args.workers, args.address)
+            bar.update(search.used - before)
+            tqdm.write(f"gen {h['generation']} (run {h['run']}, popsize {h['popsize']}): best "
+                       f"{h['best_success']:.3f}, mean {h['mean_success']:.3f}, "
+                       f"{search.used} episodes")
             with atomic_path(state_path, suffix=".pkl") as tmp, open(tmp, "wb") as f:
-                pickle.dump((es, history), f)
-            atomic_write_text(progress_path, json.dumps(history, indent=2))
-        # selection on val: the last two generations' best and the final mean
-        finalists = [h["best_x"] for h in history[-2:]] + \
-            [np.asarray(es.result.xfavorite).tolist()]
-        val = stratified_suite("val")
-        vs = score(pool, args.kind, finalists, t_grid, val)
-    pick = int(np.argmax([_key(r) for r in vs]))
-    x = np.clip(np.asarray(finalists[pick]), -1, 1)
-    meta = dict(method="CMA-ES (pycma) on the stratified train role, common random numbers, "
-                       "fitness success then return; selected on val",
-                generations=len(history), popsize=args.popsize, train_episodes=len(train),
-                val_episodes=len(val), val_success=float(vs[pick, 0]),
-                val_return=float(vs[pick, 1]),
-                finalists_val_success=vs[:, 0].tolist(), picked=pick, history=history,
+                pickle.dump(search, f)
+            atomic_write_text(progress_path, json.dumps(search.history, indent=1))
+    finalists = [dict(run=-1, what="the start", x=search.x0.tolist()), *search.finalists]
+    val = stratified_suite("val")
+    vs = score(args.kind, [f["x"] for f in finalists], estimator, val, args.workers,
+               args.address)
+    for f, r in zip(finalists, vs, strict=True):
+        f.update(val_success=float(r[0]), val_return=float(r[1]))
+    pick = int(np.argmax([key(r) for r in vs]))
+    x = np.asarray(finalists[pick]["x"])
+    meta = dict(method="IPOP-CMA-ES (pycma), fresh train-role draws per generation, common "
+                       "random numbers within one, fitness success then return; selected on "
+                       "val", budget_episodes=search.used, fresh_draws=True,
+                restarts=search.run, runs=search.run + 1,
+                popsizes=sorted({h["popsize"] for h in search.history}),
+                generations=search.generation, episodes_per_generation=args.episodes,
+                draws=f"stratified.draw_episode, CHANGE_MIX, design 2, streams "
+                      f"[{DRAW_BASE}, {args.seed}, generation]",
+                val_episodes=len(val) * len(finalists), val_success=float(vs[pick, 0]),
+                val_return=float(vs[pick, 1]), picked=finalists[pick]["what"],
+                picked_run=finalists[pick]["run"],
+                finalists=[{k: v for k, v in f.items() if k != "x"} for f in finalists],
                 wall_s=time.time() - t0,
                 command=" ".join(["python -m agents.search", *sys.argv[1:]]))
     if args.kind == "constant":
-        atomic_write_text(out, json.dumps({"action": x.tolist(), **meta}, indent=2))
+        atomic_write_text(out, json.dumps({"action": np.clip(x, -1, 1).tolist(), **meta},
+                                          indent=2))
     else:
         from agents.policies.schedule import write_schedule
 
-        write_schedule(out, ["step_period_s"], [t_grid], x.reshape(len(t_grid), 6), **meta)
-    print(f"wrote {out}: val success {vs[pick, 0]:.3f} (finalist {pick} of {len(finalists)})")
+        write_schedule(out, list(CONTEXT_INPUTS), [T_KNOTS_S, LOAD_KNOTS_KG, SLOPE_KNOTS_DEG],
+                       context_table(x).reshape(-1, 6), search_vector=x.tolist(),
+                       load_estimator=json.loads(pathlib.Path(args.load_estimator).read_text()),
+                       **meta)
+    print(f"wrote {out}: val success {vs[pick, 0]:.3f} ({finalists[pick]['what']}, run "
+          f"{finalists[pick]['run']}), {search.used} train episodes")
     return 0
 
 

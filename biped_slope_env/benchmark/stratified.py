@@ -33,8 +33,8 @@ from ..terrain import MIN_START_M, Terrain
 from .spec import EpisodeSpec
 
 __all__ = ["FAMILIES", "T_BANDS_S", "PAYLOAD_BANDS_KG", "FRICTION", "ROLE_SEEDS", "COURSE_STEPS",
-           "CHANGE", "PATCH", "PATCH_FRICTION", "cells", "stratified_suite", "cell_of",
-           "draw_episode", "band_weights"]
+           "CHANGE", "PATCH", "PATCH_FRICTION", "CHANGE_MIX", "DESIGNS", "cells",
+           "stratified_suite", "cell_of", "draw_episode", "band_weights"]
 
 FAMILIES = ("flat", "up", "down", "ridge", "valley", "multi", "steep")
 T_BANDS_S = {"T1.0-1.6": (1.0, 1.6), "T1.6-2.3": (1.6, 2.3), "T2.3-3.0": (2.3, 3.0)}
@@ -44,6 +44,14 @@ COURSE_STEPS = 14
 CHANGE = "change"  # the cell of the within-episode-change courses
 PATCH = "patch"  # the cell of the friction-patch courses
 PATCH_FRICTION = (0.1, 0.3)  # the patch's friction coefficient: from holding to sliding
+# how the changing courses are built: 1, up, flat, down, then a ridge, the load picked up at
+# steps 3-8 (val, val_changing, dev); 2, up, flat, down, then flat to the end, the load picked up
+# at steps 2-6 and the patch on the slopes, so that the change meets ground whose walking the
+# gains decide and no course ends on ground no gains walk
+DESIGNS = (1, 2)
+# the odds searches and learners draw the changing courses with: a patch 15% of the draws, a
+# change course a quarter of the rest (36% changing in all)
+CHANGE_MIX = (0.25, 0.15)
 ROLE_SEEDS = {"train": 51_000, "val": 52_000, "val_changing": 52_100, "heldout": 53_000}
 # episodes per cell, change courses and patch courses per role
 # (heldout: 42 x 5 + 30 + 30 = 270 distinct episodes)
@@ -133,19 +141,23 @@ def stratified_suite(role: str, per_cell: int | None = None, change: int | None 
 
 def draw_episode(rng: np.random.Generator, change_fraction: float = 0.125,
                  patch_fraction: float = 0.0,
-                 t_band_weights: tuple[float, ...] | None = None) -> EpisodeSpec:
+                 t_band_weights: tuple[float, ...] | None = None,
+                 design: int = 1) -> EpisodeSpec:
     """One episode of a random cell, drawn as the suites draw theirs: what learners sample
     (``suite_env.StratifiedTrainEnv``). ``change_fraction`` of them are change courses and
     ``patch_fraction`` friction-patch courses (0, the default, draws no number for them).
 
     ``t_band_weights`` (one weight per ``T_BANDS_S`` band, in its order) draws the static
     cells' gait-period band with those odds, then the family and payload band uniformly; None
-    (the default) draws the 42 cells uniformly, with the same random numbers as before.
+    (the default) draws the 42 cells uniformly. ``design`` builds the changing courses
+    (``DESIGNS``).
     """
+    if design not in DESIGNS:
+        raise ValueError(f"design = {design!r}: one of {DESIGNS}")
     if patch_fraction > 0 and rng.random() < patch_fraction:
-        return _draw(PATCH, rng)
+        return _draw(PATCH, rng, design)
     if rng.random() < change_fraction:
-        return _draw(CHANGE, rng)
+        return _draw(CHANGE, rng, design)
     grid = [c for c in cells() if c not in (CHANGE, PATCH)]
     if t_band_weights is None:
         return _draw(grid[int(rng.integers(len(grid)))], rng)
@@ -166,7 +178,28 @@ def band_weights(weights) -> np.ndarray:
     return w / w.sum()
 
 
-def _draw(cell: str, rng: np.random.Generator) -> EpisodeSpec:
+def _change_terrain_2(rng: np.random.Generator) -> Terrain:
+    """Up, flat, down, then flat to the end: three changes of the ground in the first metre."""
+    x = _u(rng, MIN_START_M, 0.3, 4)
+    up, top, down = _u(rng, 0.25, 0.4), _u(rng, 0.15, 0.3), _u(rng, 0.25, 0.4)
+    return Terrain([(x, _u(rng, 3.0, 10.0)), (round(x + up, 4), 0.0),
+                    (round(x + up + top, 4), _u(rng, -10.0, -3.0)),
+                    (round(x + up + top + down, 4), 0.0)])
+
+
+def _draw(cell: str, rng: np.random.Generator, design: int = 1) -> EpisodeSpec:
+    if cell == CHANGE and design == 2:
+        cond = _conditions(rng, (1.0, 3.0), (0.0, 1.0))
+        cond |= {"payload_add_kg": _u(rng, 2.5, 5.0),
+                 "payload_add_step": float(rng.integers(2, 7))}
+        return _spec(_change_terrain_2(rng), cond, rng, CHANGE)
+    if cell == PATCH and design == 2:
+        cond = _conditions(rng, (1.0, 3.0), (0.0, 1.0))
+        terrain = _change_terrain_2(rng)
+        x0 = _u(rng, terrain.segments[0][0], terrain.segments[2][0])  # from the up slope on
+        cond |= {"patch_friction": _u(rng, *PATCH_FRICTION), "patch_start_m": x0,
+                 "patch_length_m": _u(rng, 0.3, 0.6)}
+        return _spec(terrain, cond, rng, PATCH)
     if cell == CHANGE:
         cond = _conditions(rng, (1.0, 3.0), (0.0, 1.0))
         cond |= {"payload_add_kg": _u(rng, 2.5, 5.0),

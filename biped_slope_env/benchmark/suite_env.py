@@ -56,14 +56,15 @@ class StratifiedTrainEnv(gym.Wrapper):
     """Each reset draws a fresh episode from the stratified distribution (``stratified.
     draw_episode``): what learners sample, the cells of ``val`` and ``heldout`` drawn alike
     but from the env's own seeded generator, so never their episodes (``change_fraction``,
-    ``patch_fraction`` and ``t_band_weights`` set the odds: ``stratified.draw_episode``). Make
+    ``patch_fraction`` and ``t_band_weights`` set the odds, ``design`` the changing courses:
+    ``stratified.draw_episode``). Make
     the env with
     ``course_steps=stratified.COURSE_STEPS``. Named in a config's ``env_wrapper`` (rl-zoo's
     key), ``train.py`` applies it to the training envs only."""
 
     def __init__(self, env: gym.Env, change_fraction: float = 0.125,
                  patch_fraction: float = 0.0,
-                 t_band_weights: tuple[float, ...] | None = None) -> None:
+                 t_band_weights: tuple[float, ...] | None = None, design: int = 1) -> None:
         super().__init__(env)
         from .stratified import COURSE_STEPS, band_weights
 
@@ -71,6 +72,7 @@ class StratifiedTrainEnv(gym.Wrapper):
             raise ValueError(f"StratifiedTrainEnv: make the env with course_steps="
                              f"{COURSE_STEPS}, not {env.unwrapped.course_steps}")
         self.change_fraction, self.patch_fraction = change_fraction, patch_fraction
+        self.design = design
         self.t_band_weights = None if t_band_weights is None else \
             tuple(band_weights(t_band_weights))
         self._rng = None
@@ -83,7 +85,7 @@ class StratifiedTrainEnv(gym.Wrapper):
         if seed is not None or self._rng is None:
             self._rng = np.random.default_rng(seed)
         spec = draw_episode(self._rng, self.change_fraction, self.patch_fraction,
-                            self.t_band_weights)
+                            self.t_band_weights, self.design)
         cond = {k: v for k, v in spec.conditions.items() if k != "course_steps"}
         obs, info = self.env.reset(seed=int(self._rng.integers(2**31)),
                                    options={"terrain": spec.terrain, "conditions": cond})
