@@ -16,9 +16,10 @@ Ground (--slope-set and --terrain, repeatable; default: paper): the named sets (
 uphill, downhill, mixed, steep, test, train, hard), whose episodes each draw their own
 nuisances (slope start +-2 cm, angle +-0.5 deg, friction 0.8-1.2; --exact walks the grounds as
 given), a custom ground "x_start:angle_deg,...", or a fixed stratified suite (val, val_changing,
-heldout: defined by their own seeds; --episodes, --seed, --exact and --steps do not apply to
-them). --condition NAME=VALUE fixes a task condition for every episode. docs/benchmark.md
-describes the suites and the statistics.
+dev, heldout: defined by their own seeds; --episodes, --seed, --exact and --steps do not apply
+to them; heldout walks every episode as its nuisance variants, scored together).
+--condition NAME=VALUE fixes a task condition for every episode. docs/benchmark.md describes
+the suites and the statistics.
 
 Written to --out (each file atomically): results.json, results.csv and results.md (success
 rates with intervals, the other metrics with theirs, paired comparisons against the first

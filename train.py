@@ -19,7 +19,7 @@ run writes goes to --out:
     summary.json                        steps, wall time and where the time went
 
 Model selection walks fixed suites (default val): the same episodes at every evaluation and
-for every --seed. heldout is never walked here: naming it is an error.
+for every --seed. dev and heldout are never walked here: naming either is an error.
 
 Ctrl-C or SIGTERM saves the model and its statistics and exits with 130. --resume continues
 the run in --out from its latest save (model or checkpoint, whichever is further) up to
@@ -144,8 +144,8 @@ def _prepare(args) -> dict:
         if name not in SELECTION_SUITES:
             raise ValueError(f"eval set {name!r}: model selection walks "
                              f"{' or '.join(SELECTION_SUITES)}"
-                             + (" (heldout is never walked in training)"
-                                if name == "heldout" else ""))
+                             + (f" ({name} is never walked in training)"
+                                if name in ("dev", "heldout") else ""))
     if len(set(eval_sets)) < len(eval_sets):
         raise ValueError(f"eval sets name a suite twice: {', '.join(eval_sets)}")
     n_eval = args.eval_episodes or cfg["eval_episodes"]

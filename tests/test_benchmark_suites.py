@@ -51,9 +51,11 @@ def test_selection_on_val_and_val_changing_walks_a_spread_subset_of_each():
     assert sorted(Counter(s.cell for s in from_changing).values()) == [21, 22]  # both cells
 
 
-@pytest.mark.parametrize("role", ["val", "val_changing"])
-def test_heldout_and_the_selection_suites_share_no_episode(role):
-    val, heldout = stratified_suite(role), stratified_suite("heldout")
+@pytest.mark.parametrize("role, other", [("val", "dev"), ("val_changing", "dev"),
+                                         ("val", "heldout"), ("val_changing", "heldout"),
+                                         ("dev", "heldout")])
+def test_the_fixed_suites_share_no_episode(role, other):
+    val, heldout = stratified_suite(role), stratified_suite(other)
     assert len(heldout) >= 200
     assert not {_key(s) for s in val} & {_key(s) for s in heldout}
     assert not {s.seed for s in val} & {s.seed for s in heldout}
@@ -68,7 +70,7 @@ def test_val_changing_is_96_distinct_changing_courses_none_of_them_vals():
     assert not {s.seed for s in specs} & {s.seed for s in stratified_suite("val")}
 
 
-@pytest.mark.parametrize("role, per_cell, change", [("val", 3, 12), ("heldout", 5, 30)])
+@pytest.mark.parametrize("role, per_cell, change", [("val", 3, 12), ("dev", 5, 30)])
 def test_every_cell_is_covered_by_distinct_draws_within_its_bands(role, per_cell, change):
     specs = stratified_suite(role)
     assert len({_key(s) for s in specs}) == len(specs)  # no episode repeats another
@@ -97,16 +99,69 @@ def test_every_cell_is_covered_by_distinct_draws_within_its_bands(role, per_cell
             assert angles == []
 
 
+def test_heldout_resolves_where_policies_differ_and_scores_each_episode_over_its_variants():
+    """20 episodes in every cell some policy fails, 4 where every policy walked every dev
+    episode, 150 change and 150 patch courses of the second design; each episode walked as
+    HELDOUT["variants"] variants that share everything but their nuisances (friction drawn
+    anew, slopes jittered within PERTURBATION), each with its own seed."""
+    from biped_slope_env.benchmark.spec import PERTURBATION
+    from biped_slope_env.benchmark.stratified import HELDOUT, SATURATED, heldout_suite
+
+    specs = stratified_suite("heldout")
+    k = HELDOUT["variants"]
+    assert k >= 2 and len({s.seed for s in specs}) == len(specs)
+    groups: dict[str, list] = {}
+    for s in specs:
+        groups.setdefault(s.group, []).append(s)
+    assert set(map(len, groups.values())) == {k}
+    per_cell = Counter(g[0].cell for g in groups.values())
+    assert per_cell.pop(CHANGE) == per_cell.pop(PATCH) == 150
+    assert {c: n for c, n in per_cell.items() if c in SATURATED} == dict.fromkeys(SATURATED, 4)
+    assert {n for c, n in per_cell.items() if c not in SATURATED} == {20}
+    assert len(per_cell) == len(FAMILIES) * 3 * 2
+    same_friction = sum(len({s.conditions["friction"] for s in g}) < k for g in groups.values())
+    assert same_friction < 0.02 * len(groups)  # drawn anew per variant (equal when rounding ties)
+    for g in groups.values():
+        first = g[0]
+        assert {s.cell for s in g} == {first.cell}
+        same = {k: v for k, v in first.conditions.items() if k != "friction"}
+        assert all({k: v for k, v in s.conditions.items() if k != "friction"} == same for s in g)
+        for s in g[1:]:
+            assert len(s.terrain.segments) == len(first.terrain.segments)
+            for (x0, a0), (x1, a1) in zip(first.terrain.segments, s.terrain.segments,
+                                          strict=True):
+                assert abs(x1 - x0) <= 2 * PERTURBATION["start_jitter_m"] + 0.011
+                assert abs(a1 - a0) <= 2 * PERTURBATION["angle_jitter_deg"] + 1e-9
+                assert (a0 == 0) == (a1 == 0)
+        if first.cell in (CHANGE, PATCH):  # the second design: up, flat, down, flat
+            assert len(first.terrain.segments) == 4 and first.terrain.segments[-1][1] == 0
+        if first.cell == CHANGE:
+            assert 2 <= first.conditions["payload_add_step"] <= 6
+    twin = heldout_suite(seed=59_000)  # the same design from other seeds: to time it on
+    assert len(twin) == len(specs) and not {s.seed for s in twin} & {s.seed for s in specs}
+    with pytest.raises(ValueError, match="heldout.*fixed"):
+        stratified_suite("heldout", per_cell=2)
+
+
+def test_an_episode_record_names_its_variant_group():
+    from biped_slope_env.benchmark.stratified import heldout_suite
+
+    spec = next(s for s in heldout_suite(seed=59_000) if s.cell.startswith("flat|T1.6"))
+    r = run_job(("baseline", spec, False, False))
+    assert r["group"] == spec.group and r["seed"] == spec.seed and r["success"]
+    assert "group" not in run_job(("baseline", stratified_suite("val")[0], False, False))
+
+
 def test_the_patch_courses_left_every_other_episode_as_it_was():
     """They come from a random stream of their own: the episodes before them are the ones
-    the first heldout run walked (its first and last seeds pinned here)."""
-    for role, n in (("heldout", 240), ("val", 138)):
+    the first dev run walked (its first and last seeds pinned here)."""
+    for role, n in (("dev", 240), ("val", 138)):
         with_patch = stratified_suite(role)
         without = stratified_suite(role, patch=0)
         assert [_key(s) for s in with_patch[:n]] == [_key(s) for s in without]
         assert {s.cell for s in with_patch[n:]} == {PATCH}
-    heldout = stratified_suite("heldout")
-    assert (heldout[0].seed, heldout[239].seed) == (1616604604, 68577792)
+    dev = stratified_suite("dev")
+    assert (dev[0].seed, dev[239].seed) == (1616604604, 68577792)
 
 
 def test_a_friction_patch_is_ground_of_its_own_friction_and_slippery_ground_slides():
@@ -212,7 +267,7 @@ def test_suite_env_replays_the_episodes_in_order_and_rewinds():
     env.close()
 
 
-def test_training_draws_every_kind_of_cell_but_never_a_selection_or_heldout_episode():
+def test_training_draws_every_kind_of_cell_but_never_an_episode_of_a_fixed_suite():
     from biped_slope_env.benchmark.stratified import COURSE_STEPS
     from biped_slope_env.benchmark.suite_env import StratifiedTrainEnv
 
@@ -222,11 +277,12 @@ def test_training_draws_every_kind_of_cell_but_never_a_selection_or_heldout_epis
     for _ in range(300):
         _, info = env.reset()
         seen.add(info["episode_cell"].split("|")[0])
-        drawn.add((tuple(info["terrain"]), info["conditions"]["step_period_s"]))
+        drawn.add((tuple(info["terrain"]), info["conditions"]["step_period_s"],
+                   info["conditions"]["payload_kg"]))
     assert seen == {*FAMILIES, CHANGE}  # no patch course unless asked for
-    fixed = {(s.terrain.segments, s.conditions["step_period_s"])
+    fixed = {(s.terrain.segments, s.conditions["step_period_s"], s.conditions["payload_kg"])
              for s in stratified_suite("val") + stratified_suite("val_changing")
-             + stratified_suite("heldout")}
+             + stratified_suite("dev") + stratified_suite("heldout")}
     assert not drawn & fixed
     env.close()
 

@@ -72,7 +72,7 @@ def test_cell_table_sums_each_stratum_and_keeps_the_change_courses_apart():
     from biped_slope_env.benchmark.report import cell_table
 
     cells = {"a|x|p": [1, 2], "a|y|p": [2, 3], "b|x|p": [0, 1], "change": [1, 4]}
-    text = cell_table([{"slope_set": "heldout", "policy": "P", "cells": cells}])
+    text = cell_table([{"slope_set": "dev", "policy": "P", "cells": cells}])
     for line in ("| a | 3/5 |", "| b | 0/1 |", "| x | 1/3 |", "| y | 2/3 |", "| p | 3/6 |",
                  "| change | 1/4 |", r"| a\|y\|p | 2/3 |"):  # escaped: one Markdown column
         assert line in text, line
@@ -92,13 +92,13 @@ def test_oracle_comparison_joins_episodes_and_measures_the_headroom_recovered():
             for i, (c, o, s) in enumerate(zip(cells, oracle, single, strict=True))]
     episodes = [dict(policy="p", cell=c, seed=i, success=bool(v))
                 for i, (c, v) in enumerate(zip(cells, policy, strict=True))][::-1]  # any order
-    out = compare({"heldout_records": recs}, episodes)
+    out = compare({"records": recs}, episodes)
     assert out["headroom"] == 0.5 and out["single"] == 0.25
     row = out["policies"]["p"]
     assert row["success"] == 0.5 and row["headroom_recovered"] == 0.5
     assert row["diff"][0] == -0.25 and row["change"] == [1, 2, 4]
-    with pytest.raises(ValueError, match="not the oracle's heldout episodes"):
-        compare({"heldout_records": recs}, episodes[1:])
+    with pytest.raises(ValueError, match="not the oracle's episodes"):
+        compare({"records": recs}, episodes[1:])
 
 
 def test_oracle_round_three_leaves_the_single_constant_only_for_a_better_one():
@@ -160,7 +160,7 @@ def test_goal_check_on_a_known_case():
     eps = [dict(policy=n, cell=c, seed=i, success=bool(v))
            for n, vals in (("P", pol), ("C", con), ("ppo:other", pol))
            for i, (c, v) in enumerate(zip(cells, vals, strict=True))]
-    r = check(eps, "P", {"heldout_records": recs})
+    r = check(eps, "P", {"records": recs})
     assert set(r["contenders"]) == {"C"}  # the other learned run is not a contender
     assert r["contenders"]["C"]["diff"][0] == pytest.approx(4 / 15)
     assert [x["cell"] for x in r["cell_losses"]["C"]] == ["b"]
@@ -189,7 +189,7 @@ def test_the_detectable_difference_is_where_the_paired_interval_reaches_zero():
     p, n = 0.17, 60
     d = detectable_difference(p, n)
     assert d - 1.96 * ((p - d * d) / n) ** 0.5 == pytest.approx(0.0, abs=1e-12)
-    assert d == pytest.approx(0.101, abs=5e-4)  # heldout's 60 changing courses: 6 courses
+    assert d == pytest.approx(0.101, abs=5e-4)  # dev's 60 changing courses: 6 courses
     assert detectable_difference(p, 4 * n) < d / 1.9  # four times the courses, about half
     a = np.array([1] * 8 + [0] * 2 + [1] * 40 + [0] * 10)
     b = np.array([0] * 8 + [1] * 2 + [1] * 40 + [0] * 10)
@@ -293,14 +293,14 @@ def test_an_oracle_known_by_counts_in_some_cells_widens_its_intervals_over_every
         cells={"a": dict(pick="u+perturb1", n=3, oracle=3, single=0),
                "b": dict(pick="s", n=3, oracle=2, single=2),
                "c": dict(pick="u", n=3, oracle=0, single=0)},
-        heldout_records=[dict(cell=c, seed=i, oracle=bool(o), single=c == "b" and i < 5)
+        records=[dict(cell=c, seed=i, oracle=bool(o), single=c == "b" and i < 5)
                          for i, (c, o) in enumerate(zip(cells, walked, strict=True))])
-    rec = dict(unsure=["u"], cells={"a": dict(heldout=1), "b": dict(heldout=2),
-                                    "c": dict(heldout=3)})
+    rec = dict(unsure=["u"], cells={"a": dict(on_suite=1), "b": dict(on_suite=2),
+                                    "c": dict(on_suite=3)})
     recorded_outcomes(result, rec, "picks.json")
     assert result["ambiguous_cells"] == {"a": 1} and result["unreproduced_cells"] == []
     assert result["cells"]["a"]["walked"] == 3 and result["cells"]["c"]["oracle"] == 3
-    assert [r["oracle"] for r in result["heldout_records"]][6:] == [True] * 3  # c: all walked
+    assert [r["oracle"] for r in result["records"]][6:] == [True] * 3  # c: all walked
     orcs = completions(result)
     assert len(orcs) == 3 and {tuple(o[:3]) for o in orcs} == {(1, 0, 0), (0, 1, 0), (0, 0, 1)}
     assert all(o.sum() == 6 for o in orcs)
@@ -311,7 +311,7 @@ def test_an_oracle_known_by_counts_in_some_cells_widens_its_intervals_over_every
     from biped_slope_env.benchmark.stats import paired_bootstrap_ci
 
     a = np.array([e["success"] for e in eps], dtype=float)
-    single = np.array([r["single"] for r in result["heldout_records"]], dtype=float)
+    single = np.array([r["single"] for r in result["records"]], dtype=float)
     each = [paired_bootstrap_ci(a, (single + o) / 2, cells) for o in orcs]
     assert h["half_margin"] == pytest.approx((each[0][0], min(x[1] for x in each),
                                               max(x[2] for x in each)))
@@ -334,3 +334,28 @@ def _benchmark(name: str):
 
 
 
+
+
+def test_nuisance_variants_are_scored_together_as_one_success_probability():
+    """Two variants per episode: a group's score is the fraction walked; the sign test and the
+    intervals count groups, not walks (variants of one episode are not independent)."""
+    from biped_slope_env.benchmark.report import add_paired
+    from biped_slope_env.benchmark.stats import paired_success, unit_scores
+
+    def run(name, ok):
+        return [dict(policy=name, cell=c, group=f"{c}#{i // 2}", seed=i, success=bool(v))
+                for i, (c, v) in enumerate(zip(["a"] * 8 + ["b"] * 4, ok, strict=True))]
+
+    a = run("A", [1, 1, 1, 0, 0, 0, 1, 1] + [1, 1, 0, 0])
+    b = run("B", [1, 0, 1, 0, 0, 0, 0, 0] + [1, 1, 0, 0])
+    scores, cells, keys = unit_scores(a)
+    assert scores.tolist() == [1.0, 0.5, 0.0, 1.0, 1.0, 0.0] and cells == list("aaaabb")
+    assert keys == ["a#0", "a#1", "a#2", "a#3", "b#4", "b#5"]
+    # two groups won (walks would count three), none lost
+    assert paired_success(a, b) == {"wins": 2, "losses": 0, "p_value": 0.5}
+    rows = [dict(policy="A", slope_set="s", records=a), dict(policy="B", slope_set="s",
+                                                             records=b)]
+    add_paired(rows)
+    assert rows[0]["paired"]["B"]["diff"] == pytest.approx((0.5 + 1.0) / 6)
+    assert rows[0]["cells"] == {"a": [5, 8], "b": [2, 4]}  # the per-cell table counts walks
+    assert unit_scores([dict(seed=1, success=True)])[1] is None  # no cells: no strata

@@ -1,7 +1,7 @@
 """The four goals of a learned policy on a held-out suite, checked for one policy.
 
     python -m agents.analysis.goals results/heldout/episodes.json [more episodes.json ...] \\
-        --policy ppo:ppo/best_model --oracle results/oracle/oracle.json
+        --policy ppo:ppo/best_model --oracle results/oracle/oracle.json [--suite dev]
 
 The policy under test (its name in the episodes files) against every other policy in them
 (the contenders) and the per-cell oracle (``agents.search.oracle``), on the same episodes:
@@ -18,13 +18,13 @@ The policy under test (its name in the episodes files) against every other polic
 4. **beats the oracle on the change courses** (cells ``change`` and ``patch``): the paired
    difference within those cells, with its interval, and beside it the smallest difference an
    interval could show there at the pair's own discordance (``stats.detectable_difference``):
-   on ``heldout``'s 60 such courses about 6 courses.
+   on ``dev``'s 60 such courses about 6 courses.
 
 With ``--no-oracle`` (its ``oracle.json`` is not at hand; it takes hours to search again),
-goals 1 and 2 are checked on the policy's own heldout episodes, goals 3 and 4 are reported as
+goals 1 and 2 are checked on the policy's own episodes, goals 3 and 4 are reported as
 not computed, and the change and patch courses are compared with each contender instead.
 
-Every number is descriptive of one heldout run; the claims made from it follow
+Every number is descriptive of one run on one suite; the claims made from it follow
 ``docs/statistics.md`` (one primary comparison per contender, the rest Holm-corrected).
 """
 
@@ -60,7 +60,7 @@ def check(episodes: list[dict], policy: str, oracle: dict | None,
     if oracle is None:
         keys = [(e["cell"], e["seed"]) for e in episodes if e["policy"] == policy]
     else:
-        recs = oracle["heldout_records"]
+        recs = oracle["records"]
         keys = [(r["cell"], r["seed"]) for r in recs]
     cells = np.array([k[0] for k in keys])
     changing = np.isin(cells, CHANGING)
@@ -108,7 +108,8 @@ def markdown(r: dict) -> str:
     def ci(d):
         return f"{d[0]:+.3f} [{d[1]:+.3f}, {d[2]:+.3f}]"
 
-    lines = [f"Goals for {r['policy']} (heldout success {r['success']:.3f}):", "",
+    lines = [f"Goals for {r['policy']} ({r.get('suite', '')} success {r['success']:.3f}):",
+             "",
              "1. Beats each contender (paired difference, 95% interval within cells):", ""]
     for name, c in r["contenders"].items():
         lines.append(f"   - {name} ({c['success']:.3f}): {ci(c['diff'])}: "
@@ -151,8 +152,10 @@ def markdown(r: dict) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("episodes", nargs="+", help="evaluate.py episodes.json files on heldout")
+    ap.add_argument("episodes", nargs="+", help="evaluate.py episodes.json files")
     ap.add_argument("--policy", required=True, help="the policy under test (its name there)")
+    ap.add_argument("--suite", default="heldout",
+                    help="the stratified suite whose episodes are judged (default: heldout)")
     ap.add_argument("--oracle", default="results/oracle/oracle.json")
     ap.add_argument("--no-oracle", action="store_true",
                     help="without an oracle: goals 1-2 only, and the change courses against "
@@ -167,16 +170,20 @@ def main(argv=None) -> int:
         episodes = read_episodes(args.episodes)
     except ValueError as e:
         raise SystemExit(f"error: {e}") from None
-    episodes = [e for e in episodes if e.get("slope_set") == "heldout"]  # a file may hold val's
+    episodes = [e for e in episodes if e.get("slope_set") == args.suite]  # a file may hold more
     names = {e["policy"] for e in episodes}
     if args.policy not in names:
-        raise SystemExit(f"error: no policy {args.policy!r}; there are: {', '.join(sorted(names))}")
+        raise SystemExit(f"error: no policy {args.policy!r} on {args.suite}; there are: "
+                         f"{', '.join(sorted(names)) or 'none'}")
     try:
         oracle = None if args.no_oracle else json.loads(pathlib.Path(args.oracle).read_text())
     except FileNotFoundError:
         raise SystemExit(f"error: no oracle at {args.oracle} (run python -m agents.search.oracle "
                          "first, or pass --no-oracle)") from None
-    r = check(episodes, args.policy, oracle, args.learned)
+    if oracle is not None and oracle.get("suite", "dev") != args.suite:
+        raise SystemExit(f"error: the oracle in {args.oracle} walked {oracle.get('suite', 'dev')}, "
+                         f"not {args.suite}")
+    r = check(episodes, args.policy, oracle, args.learned) | {"suite": args.suite}
     text = markdown(r)
     print(text)
     if args.out:

@@ -1,4 +1,4 @@
-"""Training seeds summarised with rliable: IQM of heldout success and probability of improvement.
+"""Training seeds summarised with rliable: IQM of a suite's success and probability of improvement.
 
     python -m agents.analysis.seeds_summary results/heldout/episodes.json [more ...] \\
         --learned "ppo:" --out results/heldout/seeds.md

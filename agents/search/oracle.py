@@ -10,8 +10,8 @@ A single constant must serve every cell; an oracle that knows the cell may pick 
 constant for each. The gap is the *headroom* that conditioning on what the controller knows (a
 schedule, a learned policy) could at most recover with constants; on the ``change`` and
 ``patch`` courses the oracle is the best constant for the whole changing course, which only
-online tuning can beat. Per cell, on that cell's own fresh ``train``-role draws (never a val or
-heldout episode), with common random numbers:
+online tuning can beat. Per cell, on that cell's own fresh ``train``-role draws (never a val,
+dev or heldout episode), with common random numbers:
 
 1. candidates: the hand-tuned gains, the ``--pool`` files, each generation's best of a search
    (``--progress``), and each knot of a searched schedule (``--knots``);
@@ -20,14 +20,16 @@ heldout episode), with common random numbers:
 3. round 3 (``--round3 N``): the round-2 leaders (within ``--margin`` successes) and
    ``--single`` walk N more; the pick has the most successes over rounds 2 and 3, ties to the
    single constant, then to the mean return (``final_pick``);
-4. each pick, and ``--single``, walks its cell's ``heldout`` episodes.
+4. each pick, and ``--single``, walks its cell's episodes of ``--suite`` (``dev`` unless
+   told).
 
 Written to ``--out``: ``search.json`` (every round's scores; an interrupted run resumes after
-its last finished round), ``oracle.json`` (the picks, heldout per cell) and ``headroom.md``.
+its last finished round), ``oracle.json`` (the picks, their outcomes per cell on the suite)
+and ``headroom.md``.
 ``--picks FILE`` walks the picks an earlier search recorded without searching again (each name
 rebuilt from the same pool, ``perturbations``), and checks the recorded counts cell by cell;
 ``--compare EPISODES_JSON`` compares the oracle in ``--out`` with every policy of an
-``evaluate.py`` run on the same heldout episodes (``compare.md``).
+``evaluate.py`` run on the same episodes (``compare.md``).
 
 The picks are a lower bound on the true per-cell optimum (a finite search), so the headroom is
 a lower bound too.
@@ -274,19 +276,19 @@ def recorded_outcomes(result: dict, rec: dict, path: str) -> None:
     result["picks_file"], result["unreproduced_cells"], result["ambiguous_cells"] = path, [], {}
     for c, t in result["cells"].items():
         r = rec["cells"][c]
-        if t["pick"].partition("+perturb")[0] in unsure and "heldout" in r:
-            t["walked"], t["oracle"] = t["oracle"], int(r["heldout"])
+        if t["pick"].partition("+perturb")[0] in unsure and "on_suite" in r:
+            t["walked"], t["oracle"] = t["oracle"], int(r["on_suite"])
             known = None if 0 < t["oracle"] < t["n"] else bool(t["oracle"])
-            for x in result["heldout_records"]:
+            for x in result["records"]:
                 if x["cell"] == c:
                     x["oracle"] = known
             if known is None:
                 result["ambiguous_cells"][c] = t["oracle"]
-        elif "heldout" in r and (r["heldout"], r.get("single_heldout", t["single"])) != \
+        elif "on_suite" in r and (r["on_suite"], r.get("single_on_suite", t["single"])) != \
                 (t["oracle"], t["single"]):
             result["unreproduced_cells"].append(c)
     ok = sum(t["oracle"] for t in result["cells"].values())
-    result["heldout_oracle_success"] = ok / len(result["heldout_records"])
+    result["oracle_success"] = ok / len(result["records"])
     print(f"{len(result['cells']) - len(result['unreproduced_cells'])} of "
           f"{len(result['cells'])} cells as recorded; not reproduced: "
           f"{', '.join(result['unreproduced_cells']) or 'none'}; known as counts only: "
@@ -310,7 +312,7 @@ def main(argv=None) -> int:
     ap.add_argument("--compare", metavar="EPISODES_JSON", default=None,
                     help="compare the oracle in --out with an evaluate.py run; no search")
     ap.add_argument("--picks", metavar="PICKS_JSON", default=None,
-                    help="no search: walk the picks recorded in this file on heldout (names "
+                    help="no search: walk the picks recorded in this file on --suite (names "
                          "resolved against the pool, as the search named them)")
     ap.add_argument("--single", default=None,
                     help="the single constant (JSON) to compare with, chosen on val beforehand")
@@ -325,6 +327,8 @@ def main(argv=None) -> int:
                     help="perturbations of the round-1 winner per cell")
     ap.add_argument("--sigma", type=float, default=0.3,
                     help="perturbation std [action units]")
+    ap.add_argument("--suite", default="dev", choices=("dev", "heldout"),
+                    help="the stratified suite the picks walk (default: dev)")
     ap.add_argument("--out", default="results/oracle")
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args(argv)
@@ -343,7 +347,7 @@ def main(argv=None) -> int:
         raise SystemExit(f"error: {e}") from None
     single = ConstantPolicy.load(args.single).action.tolist()
     cell_names = cells()
-    heldout = stratified_suite("heldout")
+    walked = stratified_suite(args.suite)
     outdir = pathlib.Path(args.out)
     outdir.mkdir(parents=True, exist_ok=True)
     state_file = outdir / "search.json"
@@ -372,23 +376,23 @@ def main(argv=None) -> int:
             picks = search(members, cell_names, args, pool, saved, save, single)
             n_search = sum(len(v) for r in ("round1", "round2", "round3")
                            for d in saved.get(r, {}).values() for v in d.values())
-        jobs = [(picks[s.cell]["action"], s) for s in heldout] + [(single, s) for s in heldout]
+        jobs = [(picks[s.cell]["action"], s) for s in walked] + [(single, s) for s in walked]
         out = np.array(list(tqdm(pool.map(_run, jobs), total=len(jobs),
-                                 desc="picks on heldout")), dtype=float)
-    n = len(heldout)
+                                 desc=f"picks on {args.suite}")), dtype=float)
+    n = len(walked)
     oracle_ok, single_ok = out[:n, 0], out[n:, 0]
     table = {}
     for c in cell_names:
-        m = np.array([s.cell == c for s in heldout])
+        m = np.array([s.cell == c for s in walked])
         table[c] = dict(pick=picks[c]["name"], action=picks[c]["action"],
                         searched=f"{picks[c]['successes']}/{picks[c]['n']}",
                         n=int(m.sum()), oracle=int(oracle_ok[m].sum()),
                         single=int(single_ok[m].sum()))
-    result = dict(pool=members, single=args.single, search_episodes=n_search,
-                  heldout_oracle_success=float(oracle_ok.mean()),
-                  heldout_single_success=float(single_ok.mean()), cells=table,
-                  heldout_records=[dict(cell=s.cell, seed=s.seed, oracle=bool(a), single=bool(b))
-                                   for s, a, b in zip(heldout, oracle_ok, single_ok,
+    result = dict(suite=args.suite, pool=members, single=args.single, search_episodes=n_search,
+                  oracle_success=float(oracle_ok.mean()),
+                  single_success=float(single_ok.mean()), cells=table,
+                  records=[dict(cell=s.cell, seed=s.seed, oracle=bool(a), single=bool(b))
+                                   for s, a, b in zip(walked, oracle_ok, single_ok,
                                                       strict=True)],
                   wall_s=time.time() - t0,
                   command=" ".join(["python -m agents.search.oracle", *sys.argv[1:]]))
@@ -396,18 +400,18 @@ def main(argv=None) -> int:
         recorded_outcomes(result, json.loads(pathlib.Path(args.picks).read_text()), args.picks)
     atomic_write_text(outdir / "oracle.json", json.dumps(result, indent=2))
     atomic_write_text(outdir / "headroom.md", headroom_markdown(result))
-    print(f"oracle {result['heldout_oracle_success']:.3f} vs single constant ({args.single}) "
-          f"{single_ok.mean():.3f} on heldout; wrote {outdir}/oracle.json, headroom.md")
+    print(f"oracle {result['oracle_success']:.3f} vs single constant ({args.single}) "
+          f"{single_ok.mean():.3f} on {args.suite}; wrote {outdir}/oracle.json, headroom.md")
     return 0
 
 
 def aligned(episodes: list[dict], name: str, keys: list[tuple]) -> np.ndarray:
-    """``name``'s successes (1/0) on the oracle's heldout episodes, in the order of ``keys``
+    """``name``'s successes (1/0) on the oracle's episodes, in the order of ``keys``
     ((cell, seed) pairs); a ``ValueError`` unless it walked exactly those episodes."""
     mine = {(e["cell"], e["seed"]): float(e["success"]) for e in episodes
             if e["policy"] == name and e.get("cell")}
     if set(mine) != set(keys):
-        raise ValueError(f"{name}: its episodes are not the oracle's heldout episodes")
+        raise ValueError(f"{name}: its episodes are not the oracle's episodes")
     return np.array([mine[k] for k in keys])
 
 
@@ -418,11 +422,11 @@ def recovered(v: np.ndarray, single: np.ndarray, oracle: np.ndarray) -> float:
 
 
 def completions(oracle: dict) -> list[np.ndarray]:
-    """The oracle's per-episode heldout outcomes (1/0, in the order of its records): one array,
+    """The oracle's per-episode outcomes (1/0, in the order of its records): one array,
     or, where ``ambiguous_cells`` gives a cell whose count alone is known (its records' ``oracle``
     is None: a rebuilt pick that may not be the original, ``--picks``), one array for every
     placement of that count among the cell's episodes."""
-    recs = oracle["heldout_records"]
+    recs = oracle["records"]
     base = np.array([np.nan if r["oracle"] is None else float(r["oracle"]) for r in recs])
     cells = np.array([r["cell"] for r in recs])
     slots = [(np.flatnonzero(np.isnan(base) & (cells == c)), int(k))
@@ -446,18 +450,19 @@ def widest(intervals: list[tuple]) -> tuple[float, float, float]:
 
 
 def compare(oracle: dict, episodes: list[dict]) -> dict:
-    """The oracle against each evaluated policy on the same heldout episodes (intervals widened
+    """The oracle against each evaluated policy on the same episodes (intervals widened
     over ``completions`` where the oracle's outcomes are known per cell only)."""
     from biped_slope_env.benchmark.stats import paired_bootstrap_ci, stratified_bootstrap_ci
 
-    recs = oracle["heldout_records"]
+    recs = oracle["records"]
     key = [(r["cell"], r["seed"]) for r in recs]
     cells = [r["cell"] for r in recs]
     orcs = completions(oracle)
     orc = orcs[0]  # for means and counts, the same in every completion
     single = np.array([r["single"] for r in recs], dtype=float)
     head = orc.mean() - single.mean()
-    out = dict(oracle=widest([stratified_bootstrap_ci(o, cells) for o in orcs]),
+    out = dict(suite=oracle.get("suite", "dev"),
+               oracle=widest([stratified_bootstrap_ci(o, cells) for o in orcs]),
                single=float(single.mean()), headroom=float(head), policies={},
                completions=len(orcs))
     for name in dict.fromkeys(e["policy"] for e in episodes):
@@ -475,7 +480,8 @@ def compare(oracle: dict, episodes: list[dict]) -> dict:
 
 def compare_markdown(cmp: dict) -> str:
     m, lo, hi = cmp["oracle"]
-    lines = [f"Per-cell oracle on heldout: {m:.3f} [{lo:.3f}, {hi:.3f}] (stratified bootstrap); "
+    lines = [f"Per-cell oracle on {cmp.get('suite', 'dev')}: {m:.3f} [{lo:.3f}, {hi:.3f}] "
+             "(stratified bootstrap); "
              f"the single constant {cmp['single']:.3f}; headroom {cmp['headroom']:+.3f}.", "",
              "| policy | success | minus the oracle [95% CI] | headroom recovered | "
              "change courses (policy / oracle) | patch courses (policy / oracle) |",
@@ -500,18 +506,18 @@ def compare_main(episodes_file: str, outdir: pathlib.Path) -> int:
 
 
 def headroom_markdown(result: dict) -> str:
-    """Per cell: the oracle's pick, its heldout successes and the single constant's."""
+    """Per cell: the oracle's pick, its successes on the suite and the single constant's."""
     from biped_slope_env.benchmark.report import md_cell
     from biped_slope_env.benchmark.stats import paired_bootstrap_ci
 
-    recs = result["heldout_records"]
+    recs = result["records"]
     single, cells = [r["single"] for r in recs], [r["cell"] for r in recs]
     d, lo, hi = widest([paired_bootstrap_ci(o, single, cells) for o in completions(result)])
     lines = [f"Per-condition oracle (the best of {len(result['pool'])} constants and local "
              f"perturbations, searched per cell on {result['search_episodes']} train-role "
              f"episodes) against the single constant ({result['single']}, chosen on val), on "
-             f"heldout: {result['heldout_oracle_success']:.3f} vs "
-             f"{result['heldout_single_success']:.3f}, headroom {d:+.3f} [{lo:+.3f}, {hi:+.3f}] "
+             f"{result.get('suite', 'dev')}: {result['oracle_success']:.3f} vs "
+             f"{result['single_success']:.3f}, headroom {d:+.3f} [{lo:+.3f}, {hi:+.3f}] "
              "(paired bootstrap within cells).", "",
              "| cell | oracle's pick | its successes in the deciding round(s) | oracle | "
              "single constant | "

@@ -69,6 +69,7 @@ def run_policy_episode(policy, spec: EpisodeSpec, record: bool = False, video: b
     course = base.course_steps
     out = {
         "label": spec.label, "cell": spec.cell, "seed": spec.seed,
+        **({"group": spec.group} if spec.group else {}),
         "terrain": list(spec.terrain.segments),
         "conditions": dict(spec.conditions),
         "success": bool(info["steps_completed"] >= course and not info["fallen"]),

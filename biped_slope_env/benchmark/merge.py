@@ -1,8 +1,8 @@
 """The results tables again, from stored episodes: several ``evaluate.py`` runs as one.
 
-    python -m biped_slope_env.benchmark.merge results/heldout_change/episodes.json \\
-        results/heldout_contenders/episodes.json --first ppo:s2/best_model \\
-        --out results/heldout_shipped
+    python -m biped_slope_env.benchmark.merge results/dev_change/episodes.json \\
+        results/dev_contenders/episodes.json --first ppo:s2/best_model \\
+        --out results/dev_shipped
 
 Why: a suite is walked once per policy, often in separate runs (the contenders once, each new
 learned policy later), yet the tables a reader wants compare them all on the same episodes. Each

@@ -31,7 +31,14 @@ import sys
 import numpy as np
 
 from ..fileio import atomic_write_text
-from .stats import METRICS, holm, paired_bootstrap_ci, paired_success, stratified_bootstrap_ci
+from .stats import (
+    METRICS,
+    holm,
+    paired_bootstrap_ci,
+    paired_success,
+    stratified_bootstrap_ci,
+    unit_scores,
+)
 
 __all__ = ["RESULT_FILES", "add_paired", "paired_table", "cell_table", "markdown_table", "csv_text",
            "console_table", "package_versions", "git_commit", "manifest", "write_results"]
@@ -60,7 +67,9 @@ _CONSOLE_COLUMNS = (
 def add_paired(rows: list[dict]) -> None:
     """``paired``: each row's successes against every other policy's on the same episodes:
     won/lost episodes and the exact McNemar p, and the success difference with a paired
-    bootstrap 95% interval (resampled within cells where the set has them, ``diff_ci95``).
+    bootstrap 95% interval (resampled within cells where the set has them, ``diff_ci95``). On
+    a suite of nuisance variants the unit is the group (``stats.unit_scores``): its score is the
+    fraction of its variants walked, and the intervals resample groups.
 
     Rows of a stratified suite (records with a ``cell``) also get ``success_strat_ci95``, the
     stratified bootstrap interval of the success rate, and ``cells``: {cell: [successes, n]}.
@@ -68,8 +77,7 @@ def add_paired(rows: list[dict]) -> None:
     by_set: dict[str, list[dict]] = {}
     for r in rows:
         by_set.setdefault(r["slope_set"], []).append(r)
-        strata = _strata(r["records"])
-        ok = [float(e["success"]) for e in r["records"]]
+        ok, strata, _ = unit_scores(r["records"])
         if strata is not None:
             r["success_strat_ci95"] = list(stratified_bootstrap_ci(ok, strata)[1:])
             cells: dict[str, list[int]] = {}
@@ -85,16 +93,11 @@ def add_paired(rows: list[dict]) -> None:
                 if o is r:
                     continue
                 c = paired_success(r["records"], o["records"])
-                c["diff"], lo, hi = paired_bootstrap_ci(
-                    [e["success"] for e in r["records"]], [e["success"] for e in o["records"]],
-                    _strata(r["records"]))
+                mine, strata, _ = unit_scores(r["records"])
+                c["diff"], lo, hi = paired_bootstrap_ci(mine, unit_scores(o["records"])[0],
+                                                        strata)
                 c["diff_ci95"] = [lo, hi]
                 r["paired"][o["policy"]] = c
-
-
-def _strata(records: list[dict]):
-    cells = [e.get("cell", "") for e in records]
-    return cells if all(cells) else None
 
 
 def paired_table(rows: list[dict]) -> str:

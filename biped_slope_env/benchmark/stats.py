@@ -8,7 +8,8 @@ import numpy as np
 from scipy import stats
 
 __all__ = ["METRICS", "wilson_interval", "paired_success", "mean_ci", "aggregate",
-           "stratified_bootstrap_ci", "paired_bootstrap_ci", "detectable_difference", "holm"]
+           "stratified_bootstrap_ci", "paired_bootstrap_ci", "detectable_difference", "holm",
+           "unit_scores"]
 
 # per-episode measurements averaged per results row, each with its 95% half-width "<key>_ci95"
 METRICS = ("distance_m", "slope_error_deg", "cog_rms_m", "torso_rms_deg", "energy_j", "return")
@@ -25,19 +26,42 @@ def wilson_interval(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
     return (max(0.0, c - h), min(1.0, c + h))
 
 
-def paired_success(records: list[dict], reference: list[dict]) -> dict:
-    """Exact McNemar test of two policies' successes on the same episodes.
+def unit_scores(records: list[dict]) -> tuple[np.ndarray, list[str] | None, list]:
+    """The scores the statistics resample: one per episode (its success, 1/0), or, where the
+    records are nuisance variants of one episode (a ``group``), one per group (the fraction of
+    its variants walked: variants of one episode are not independent draws). With each unit's
+    cell (None unless every record has one) and its key (seed, or group), in the order the
+    units first appear."""
+    if not any(r.get("group") for r in records):
+        cells = [r.get("cell", "") for r in records]
+        return (np.array([float(r["success"]) for r in records]),
+                cells if all(cells) else None, [r["seed"] for r in records])
+    sums: dict = {}
+    for r in records:
+        key = r.get("group") or f"#{r['seed']}"
+        s = sums.setdefault(key, [0.0, 0, r.get("cell", "")])
+        s[0] += float(r["success"])
+        s[1] += 1
+    cells = [s[2] for s in sums.values()]
+    return (np.array([s[0] / s[1] for s in sums.values()]), cells if all(cells) else None,
+            list(sums))
 
-    ``wins``: episodes this policy completed and the reference did not; ``losses`` the
-    reverse. Under "neither is better" each discordant episode is a fair coin, so the two-sided
-    p-value is a binomial test of ``wins`` out of ``wins + losses``. Paired, this sees a
-    difference that two overlapping Wilson intervals cannot.
+
+def paired_success(records: list[dict], reference: list[dict]) -> dict:
+    """Exact sign test of two policies' successes on the same episodes (McNemar's test where
+    each episode is walked once).
+
+    ``wins``: scoring units (``unit_scores``: episodes, or groups of nuisance variants) where
+    this policy scored more than the reference; ``losses`` the reverse. Under "neither is
+    better" each discordant unit is a fair coin, so the two-sided p-value is a binomial test of
+    ``wins`` out of ``wins + losses``. Paired, this sees a difference that two overlapping
+    Wilson intervals cannot.
     """
     if [r["seed"] for r in records] != [r["seed"] for r in reference]:
         raise ValueError("paired_success needs the same episodes for both policies")
-    wins = sum(a["success"] and not b["success"] for a, b in zip(records, reference, strict=True))
-    losses = sum(b["success"] and not a["success"]
-                 for a, b in zip(records, reference, strict=True))
+    a, _, _ = unit_scores(records)
+    b, _, _ = unit_scores(reference)
+    wins, losses = int(np.sum(a > b)), int(np.sum(a < b))
     p = stats.binomtest(wins, wins + losses).pvalue if wins + losses else 1.0
     return {"wins": int(wins), "losses": int(losses), "p_value": float(p)}
 

@@ -21,8 +21,14 @@ seed (``ROLE_SEEDS``), so the suites never depend on anything a run does:
   same episodes for every training seed;
 - ``val_changing``: fixed, 48 change and 48 patch courses, for selection where the conditions
   change mid-course (``val`` has 24 such courses);
-- ``heldout``: drawn like ``val`` from seeds no development run touches, walked once per
-  shipped policy.
+- ``dev``: drawn like ``val``, 5 episodes per cell and 30 of each changing course, a
+  development suite: policies have been compared on it again and again;
+- ``heldout``: walked once per shipped policy, once the policies it judges are final
+  (``HELDOUT``). It is built to resolve differences: 20 episodes in every cell where some policy
+  fails, 4 in the cells where every policy walked every ``dev`` episode (``SATURATED``), 150
+  change and 150 patch courses of the second design, and every episode walked as ``variants``
+  nuisance variants (``spec.variants``: the slopes' starts and angles jittered, the friction
+  drawn anew), scored together as one success probability.
 """
 
 from __future__ import annotations
@@ -30,11 +36,12 @@ from __future__ import annotations
 import numpy as np
 
 from ..terrain import MIN_START_M, Terrain
-from .spec import EpisodeSpec
+from .spec import EpisodeSpec, variants
 
 __all__ = ["FAMILIES", "T_BANDS_S", "PAYLOAD_BANDS_KG", "FRICTION", "ROLE_SEEDS", "COURSE_STEPS",
            "CHANGE", "PATCH", "PATCH_FRICTION", "CHANGE_MIX", "DESIGNS", "cells",
-           "stratified_suite", "cell_of", "draw_episode", "band_weights"]
+           "stratified_suite", "cell_of", "draw_episode", "band_weights", "HELDOUT", "SATURATED",
+           "heldout_suite"]
 
 FAMILIES = ("flat", "up", "down", "ridge", "valley", "multi", "steep")
 T_BANDS_S = {"T1.0-1.6": (1.0, 1.6), "T1.6-2.3": (1.6, 2.3), "T2.3-3.0": (2.3, 3.0)}
@@ -52,11 +59,21 @@ DESIGNS = (1, 2)
 # the odds searches and learners draw the changing courses with: a patch 15% of the draws, a
 # change course a quarter of the rest (36% changing in all)
 CHANGE_MIX = (0.25, 0.15)
-ROLE_SEEDS = {"train": 51_000, "val": 52_000, "val_changing": 52_100, "heldout": 53_000}
+ROLE_SEEDS = {"train": 51_000, "val": 52_000, "val_changing": 52_100, "dev": 53_000,
+              "heldout": 54_000}
 # episodes per cell, change courses and patch courses per role
-# (heldout: 42 x 5 + 30 + 30 = 270 distinct episodes)
+# (dev: 42 x 5 + 30 + 30 = 270 distinct episodes)
 DEFAULT_SIZES = {"train": (1, 6, 0), "val": (3, 12, 12), "val_changing": (0, 48, 48),
-                 "heldout": (5, 30, 30)}
+                 "dev": (5, 30, 30)}
+# the cells where every policy recorded on dev (23 of them: the hand-tuned gains, the
+# contenders and every learned seed) walked all five episodes
+SATURATED = ("flat|T1.6-2.3|0-1kg", "flat|T1.6-2.3|2.5-5kg", "flat|T2.3-3.0|0-1kg",
+             "flat|T2.3-3.0|2.5-5kg", "up|T2.3-3.0|0-1kg", "down|T2.3-3.0|0-1kg",
+             "valley|T2.3-3.0|2.5-5kg")
+# the held-out suite: episodes per cell (SATURATED ones apart), per saturated cell, change and
+# patch courses, their design, and the nuisance variants each episode is walked as
+HELDOUT = {"per_cell": 20, "per_saturated_cell": 4, "change": 150, "patch": 150, "design": 2,
+           "variants": 2}
 
 
 def cells() -> list[str]:
@@ -118,10 +135,15 @@ def stratified_suite(role: str, per_cell: int | None = None, change: int | None 
     friction-patch courses (those last from a random stream of their own).
 
     Defaults: ``DEFAULT_SIZES``. ``generation`` gives ``train`` a fresh draw (searches use one
-    per generation); ``val`` and ``heldout`` accept only 0.
+    per generation); the other roles accept only 0. ``heldout`` is ``heldout_suite()`` and
+    takes no sizes.
     """
     if role not in ROLE_SEEDS:
         raise ValueError(f"unknown role {role!r}: one of {', '.join(ROLE_SEEDS)}")
+    if role == "heldout":
+        if (per_cell, change, patch, generation) != (None, None, None, 0):
+            raise ValueError("role 'heldout' is fixed (HELDOUT): it takes no sizes or generation")
+        return heldout_suite()
     if generation and role != "train":
         raise ValueError(f"role {role!r} is fixed: only 'train' draws anew per generation")
     n_cell, n_change, n_patch = DEFAULT_SIZES[role]
@@ -137,6 +159,24 @@ def stratified_suite(role: str, per_cell: int | None = None, change: int | None 
     return [_draw(c, rng) for c in grid for _ in range(n_cell)] + \
         [_draw(CHANGE, rng) for _ in range(n_change)] + \
         [_draw(PATCH, rng_patch) for _ in range(n_patch)]
+
+
+def heldout_suite(seed: int = ROLE_SEEDS["heldout"]) -> list[EpisodeSpec]:
+    """The held-out suite (``HELDOUT``), every episode as its nuisance variants, in the order
+    cells, change courses, patch courses (variants of one episode together).
+
+    ``seed`` builds a suite of the same design from other seeds: a twin to time or test on
+    without walking the held-out episodes themselves.
+    """
+    h = HELDOUT
+    rng = np.random.default_rng([seed, 0])
+    rng_variants = np.random.default_rng([seed, 2])
+    grid = [c for c in cells() if c not in (CHANGE, PATCH)]
+    base = [_draw(c, rng) for c in grid
+            for _ in range(h["per_saturated_cell"] if c in SATURATED else h["per_cell"])]
+    base += [_draw(CHANGE, rng, h["design"]) for _ in range(h["change"])]
+    base += [_draw(PATCH, rng, h["design"]) for _ in range(h["patch"])]
+    return [v for spec in base for v in variants(spec, h["variants"], rng_variants)]
 
 
 def draw_episode(rng: np.random.Generator, change_fraction: float = 0.125,

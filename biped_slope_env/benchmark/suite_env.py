@@ -54,7 +54,7 @@ class SuiteEnv(gym.Wrapper):
 
 class StratifiedTrainEnv(gym.Wrapper):
     """Each reset draws a fresh episode from the stratified distribution (``stratified.
-    draw_episode``): what learners sample, the cells of ``val`` and ``heldout`` drawn alike
+    draw_episode``): what learners sample, the cells of ``val``, ``dev`` and ``heldout`` drawn alike
     but from the env's own seeded generator, so never their episodes (``change_fraction``,
     ``patch_fraction`` and ``t_band_weights`` set the odds, ``design`` the changing courses:
     ``stratified.draw_episode``). Make

@@ -31,20 +31,13 @@ import math
 import numpy as np
 
 from ..params import DEFAULT_PARAMS, GaitParams
-from ..terrain import MIN_START_M, SLOPE_SETS, Terrain, sample_terrain, slope_set
-from .spec import EpisodeSpec, with_conditions, with_course
+from ..terrain import SLOPE_SETS, Terrain, sample_terrain, slope_set
+from .spec import PERTURBATION, EpisodeSpec, perturbed, with_conditions, with_course
 from .stratified import stratified_suite
 
 __all__ = ["EpisodeSpec", "suite", "perturbed", "PERTURBATION", "SUITE_NAMES", "course_reach_m",
            "unreached_segments", "with_course", "with_conditions"]
 
-
-# physical nuisances drawn per episode of a named suite (``suite(..., perturb=True)``)
-PERTURBATION = {
-    "start_jitter_m": 0.02,  # every slope's start moves by up to this, either way [m]
-    "angle_jitter_deg": 0.5,  # every non-flat segment's angle changes by up to this [deg]
-    "friction": (0.8, 1.2),  # sliding friction, uniform in this range
-}
 
 _HARD = (
     ("T=1.0 s, flat", [], {"step_period_s": 1.0}),
@@ -55,17 +48,19 @@ _HARD = (
     ("5 kg, +7.18 deg", [(0.22, 7.18)], {"payload_kg": 5.0}),
 )
 
-SUITE_NAMES = (*SLOPE_SETS, "test", "val", "val_changing", "heldout", "train", "hard")
+SUITE_NAMES = (*SLOPE_SETS, "test", "val", "val_changing", "dev", "heldout", "train",
+               "hard")
 # built by ``stratified.stratified_suite`` (their own seeds)
-STRATIFIED = ("val", "val_changing", "heldout")
+STRATIFIED = ("val", "val_changing", "dev", "heldout")
 
 
 def suite(name: str, episodes: int, seed: int = 0, train_conditions: dict | None = None,
           perturb: bool = True) -> list[EpisodeSpec]:
     """``episodes`` seeded specs of a named suite (its terrains taken in turn).
 
-    ``val``, ``val_changing`` and ``heldout`` are the stratified suites (``stratified.py``):
-    fixed episodes of their own seeds, whatever ``episodes``, ``seed`` and ``perturb`` say.
+    ``val``, ``val_changing``, ``dev`` and ``heldout`` are the stratified suites
+    (``stratified.py``): fixed episodes of their own seeds, whatever ``episodes``, ``seed`` and
+    ``perturb`` say.
 
     With ``perturb`` each episode of a named suite (not ``train``, which is random anyway) gets
     its own draw of ``PERTURBATION``; without it, the terrains and conditions are exact.
@@ -77,19 +72,6 @@ def suite(name: str, episodes: int, seed: int = 0, train_conditions: dict | None
         return specs
     rng = np.random.default_rng([seed, 1])  # its own stream: the exact specs stay the same
     return [perturbed(spec, rng) for spec in specs]
-
-
-def perturbed(spec: EpisodeSpec, rng: np.random.Generator) -> EpisodeSpec:
-    """``spec`` with one draw of ``PERTURBATION`` (terrain jitter and friction)."""
-    p = PERTURBATION
-    segments, x_prev = [], MIN_START_M
-    for x, a in spec.terrain.segments:
-        x = max(x + rng.uniform(-p["start_jitter_m"], p["start_jitter_m"]), x_prev)
-        a = a + rng.uniform(-p["angle_jitter_deg"], p["angle_jitter_deg"]) if a != 0.0 else 0.0
-        segments.append((round(x, 4), round(a, 3)))
-        x_prev = x + 0.01
-    cond = {"friction": round(float(rng.uniform(*p["friction"])), 3), **spec.conditions}
-    return EpisodeSpec(Terrain(segments), cond, spec.seed, spec.label, spec.cell)
 
 
 def _suite(name: str, episodes: int, seed: int,
