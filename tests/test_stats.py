@@ -145,39 +145,46 @@ def test_oracle_round_three_finalists_are_the_round_two_leaders_and_the_single_c
 
 
 def test_goal_check_on_a_known_case():
-    """Two cells of 5 episodes and 5 change courses: the policy wins every 'a' episode that a
-    contender loses, loses cell 'b' 0/5 against 5/5, and beats the oracle on the change
-    courses 4/5 to 0/5."""
+    """Bands of 20 episodes: the policy walks every 'flat|T1' episode where contender C falls
+    and the hand-tuned gains walk half, loses band 'down|T2' 5/20 against 20/20 to both, and
+    beats the oracle on the change courses 18/20 to 4/20; three seeds."""
     from agents.analysis.goals import check
+    from biped_slope_env.benchmark.stats import one_sided_power
 
-    cells = ["a"] * 5 + ["b"] * 5 + ["change"] * 5
-    pol = [1, 1, 1, 1, 1] + [0] * 5 + [1, 1, 1, 1, 0]
-    con = [0, 0, 0, 0, 0] + [1] * 5 + [0] * 5
-    orc = [1] * 5 + [1] * 5 + [0] * 5
-    single = [0] * 15
-    recs = [dict(cell=c, seed=i, oracle=bool(o), single=bool(s))
-            for i, (c, o, s) in enumerate(zip(cells, orc, single, strict=True))]
-    eps = [dict(policy=n, cell=c, seed=i, success=bool(v))
-           for n, vals in (("P", pol), ("C", con), ("ppo:other", pol))
+    cells = ["flat|T1|x"] * 20 + ["down|T2|y"] * 20 + ["change"] * 20
+    pol = [1] * 20 + [1] * 5 + [0] * 15 + [1] * 18 + [0] * 2
+    runs = {"P": pol, "C": [0] * 20 + [1] * 20 + [0] * 20,
+            "baseline": [1, 0] * 10 + [1] * 20 + [0] * 20,
+            "ppo:other": [0] * 60, "seed/a": pol, "seed/b": [1] * 20 + [1] * 20 + [0] * 20}
+    orc = [1] * 40 + [1] * 4 + [0] * 16
+    eps = [dict(policy=n, cell=c, seed=i, success=bool(v)) for n, vals in runs.items()
            for i, (c, v) in enumerate(zip(cells, vals, strict=True))]
-    r = check(eps, "P", {"records": recs})
-    assert set(r["contenders"]) == {"C"}  # the other learned run is not a contender
-    assert r["contenders"]["C"]["diff"][0] == pytest.approx(4 / 15)
-    assert [x["cell"] for x in r["cell_losses"]["C"]] == ["b"]
-    assert r["headroom"]["recovered"] == pytest.approx((9 / 15) / (10 / 15))
-    # at least half the headroom <=> policy - (single + oracle) / 2 >= 0, paired per episode:
-    # 9/15 - (0 + 10/15) / 2 = 4/15; cells a and b cancel in every resample, change keeps it > 0
-    half = r["headroom"]["half_margin"]
-    assert half[0] == pytest.approx(4 / 15) and half[1] > 0
-    assert r["changing_vs_oracle"]["policy"] == 4 and r["changing_vs_oracle"]["diff"][1] > 0
-    x = r["changing_vs_contenders"]["C"]
-    assert (x["policy"], x["contender"], x["n"]) == (4, 0, 5) and x["diff"][1] > 0
-    # 4 of the 5 change courses are discordant
-    assert x["detectable"] == pytest.approx(1.96 * (0.8 / (5 + 1.96 ** 2)) ** 0.5)
-    # without the oracle: goals 1-2 on the policy's own episodes, the same numbers
-    bare = check(eps, "P", None)
-    assert bare["contenders"] == r["contenders"] and bare["cell_losses"] == r["cell_losses"]
-    assert bare["headroom"] is None and bare["changing_vs_oracle"] is None
+    recs = [dict(cell=c, seed=i, oracle=bool(o)) for i, (c, o) in enumerate(zip(cells, orc,
+                                                                                strict=True))]
+    r = check(eps, "P", {"records": recs}, seeds=("seed/",))
+    assert set(r["contenders"]) == {"C", "baseline"}  # learned runs and seeds are not
+    a = r["a"]
+    assert a["C"]["diff"] == pytest.approx((20 - 15 + 18) / 60)
+    assert a["baseline"]["diff"] == pytest.approx((10 - 15 + 18) / 60)
+    assert {a["C"]["level"], a["baseline"]["level"]} == {0.975, 0.95}  # Holm's two steps
+    assert a["C"]["significant"] and a["C"]["low"] > 0
+    losses = {(x["band"], x["contender"]) for x in r["b_losses"]}
+    assert losses == {("down|T2", "C"), ("down|T2", "baseline")} and not r["b_met"]
+    flat = next(b for b in r["b_bands"] if b["band"] == "flat|T1")
+    assert not flat["loss"] and flat["contender"] == "baseline" and flat["n"] == 20
+    # power against a drop of 0.2 on 20 units: Phi(0.2 sqrt(20) / sd - z_0.95), the sd that of
+    # the differences (1, 0 alternating: 0.513), at least sqrt(0.2 * 0.8) = 0.4
+    sd = np.std([0, 1] * 10, ddof=1)
+    assert flat["power"] == pytest.approx(0.5393, abs=1e-3) and sd > 0.4
+    assert one_sided_power(20, sd, 0.2) == pytest.approx(flat["power"])
+    c = r["c"]
+    assert (c["policy"], c["oracle"], c["n"]) == (0.9, 0.2, 20) and c["met"]
+    d = r["d"]  # the best contender: the hand-tuned gains (0.5) over C (0.333)
+    assert d["best_contender"] == "baseline"
+    assert list(d["seeds"].values()) == pytest.approx([43 / 60 - 0.5, 40 / 60 - 0.5])
+    assert not d["met"]  # two seeds, fewer than five
+    bare = check(eps, "P", None, seeds=())
+    assert bare["c"] is None and bare["d"] is None and bare["a"].keys() >= {"C", "baseline"}
 
 
 def test_the_detectable_difference_is_where_the_paired_interval_reaches_zero():
@@ -280,11 +287,10 @@ def test_two_oracle_pool_files_with_one_name_are_an_error(tmp_path):
         pool_members([str(tmp_path / d / "constant.json") for d in ("a", "b")], [])
 
 
-def test_an_oracle_known_by_counts_in_some_cells_widens_its_intervals_over_every_placement():
+def test_an_oracle_known_by_counts_in_some_cells_gives_every_placement_of_them():
     """A rebuilt pick that may not be the original keeps its recorded count (``unsure``): a
-    cell of 3 with 1 success recorded becomes 3 placements, all with the oracle's mean, and
-    the goal-3 interval is the widest over them; an all-success cell is known outright."""
-    from agents.analysis.goals import check
+    cell of 3 with 1 success recorded becomes 3 placements, all with the oracle's mean; an
+    all-success cell is known outright."""
     from agents.search.oracle import completions, recorded_outcomes
 
     cells = ["a"] * 3 + ["b"] * 3 + ["c"] * 3
@@ -294,7 +300,7 @@ def test_an_oracle_known_by_counts_in_some_cells_widens_its_intervals_over_every
                "b": dict(pick="s", n=3, oracle=2, single=2),
                "c": dict(pick="u", n=3, oracle=0, single=0)},
         records=[dict(cell=c, seed=i, oracle=bool(o), single=c == "b" and i < 5)
-                         for i, (c, o) in enumerate(zip(cells, walked, strict=True))])
+                 for i, (c, o) in enumerate(zip(cells, walked, strict=True))])
     rec = dict(unsure=["u"], cells={"a": dict(on_suite=1), "b": dict(on_suite=2),
                                     "c": dict(on_suite=3)})
     recorded_outcomes(result, rec, "picks.json")
@@ -304,36 +310,6 @@ def test_an_oracle_known_by_counts_in_some_cells_widens_its_intervals_over_every
     orcs = completions(result)
     assert len(orcs) == 3 and {tuple(o[:3]) for o in orcs} == {(1, 0, 0), (0, 1, 0), (0, 0, 1)}
     assert all(o.sum() == 6 for o in orcs)
-    eps = [dict(policy="P", cell=c, seed=i, success=i in (0, 3, 4, 6, 7, 8))
-           for i, c in enumerate(cells)]
-    h = check(eps, "P", result)["headroom"]
-    assert h["completions"] == 3 and h["oracle"] == pytest.approx(6 / 9)
-    from biped_slope_env.benchmark.stats import paired_bootstrap_ci
-
-    a = np.array([e["success"] for e in eps], dtype=float)
-    single = np.array([r["single"] for r in result["records"]], dtype=float)
-    each = [paired_bootstrap_ci(a, (single + o) / 2, cells) for o in orcs]
-    assert h["half_margin"] == pytest.approx((each[0][0], min(x[1] for x in each),
-                                              max(x[2] for x in each)))
-    assert len({x[1] for x in each}) > 1  # the placements do differ
-    from agents.analysis.goals import markdown
-
-    assert "widest over 3 placements" in markdown(check(eps, "P", result))
-
-
-def _benchmark(name: str):
-    import importlib.util
-    import pathlib
-
-    path = pathlib.Path(__file__).resolve().parents[1] / "benchmarks" / f"{name}.py"
-    spec = importlib.util.spec_from_file_location(name, path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-
-
 
 
 def test_nuisance_variants_are_scored_together_as_one_success_probability():

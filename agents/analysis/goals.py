@@ -1,31 +1,33 @@
-"""The four goals of a learned policy on a held-out suite, checked for one policy.
+"""The goals a learned policy must meet on a stratified suite, its contenders corrected together.
 
     python -m agents.analysis.goals results/heldout/episodes.json [more episodes.json ...] \\
-        --policy ppo:ppo/best_model --oracle results/oracle/oracle.json [--suite dev]
+        --policy models/ppo --seeds ppo_seeds/ --seeds models/ppo \\
+        --oracle results/oracle/oracle.json [--suite heldout]
 
-The policy under test (its name in the episodes files) against every other policy in them
-(the contenders) and the per-cell oracle (``agents.search.oracle``), on the same episodes:
+The policy under test (its name in the episodes files) against every other policy in them (the
+contenders: the hand-tuned gains ``baseline`` among them; names containing ``--learned`` are
+other learned runs, not contenders), on the same episodes. The unit is the episode, or, on a
+suite of nuisance variants, the group of an episode's variants scored as the fraction walked
+(``stats.unit_scores``); intervals are paired bootstraps resampling units within cells.
 
-1. **beats each contender**: the paired success difference with its bootstrap 95% interval
-   (within cells); met when the interval excludes zero from above;
-2. **loses in no cell by more than its interval**: for each contender, the cells where the
-   paired interval of the difference, resampled within that cell, lies wholly below zero;
-3. **recovers at least half the headroom** between the single constant and the oracle:
-   (policy - single) / (oracle - single), and with an interval the paired difference
-   policy - (single + oracle) / 2 on the same episodes (within cells), which is >= 0 exactly
-   when the share is >= 50% (the share itself has no usable interval: its denominator, the
-   headroom, is itself barely above zero);
-4. **beats the oracle on the change courses** (cells ``change`` and ``patch``): the paired
-   difference within those cells, with its interval, and beside it the smallest difference an
-   interval could show there at the pair's own discordance (``stats.detectable_difference``):
-   on ``dev``'s 60 such courses about 6 courses.
+- **(a) beats each contender**: the paired success difference, its bootstrap p Holm-adjusted
+  over the contenders, and its interval at its Holm step's level (``stats.holm_intervals``);
+  met when every contender's adjusted interval excludes zero from above.
+- **(b) not worse anywhere**: in every family x T band (``change`` and ``patch`` bands of their
+  own), against every contender, a one-sided paired test at 5% of "the policy walks less",
+  uncorrected (the stricter choice for a claim of no loss), with its power to find a true drop
+  of ``--drop`` (0.2) at that band's size and spread (``stats.one_sided_power``; the spread is
+  at least what such a drop implies); and on the slow, loaded downhills (``SLOW_LOADED_DOWN``)
+  the policy walks at least as often as the hand-tuned gains.
+- **(c) beats the oracle on the changing courses**: on the ``change`` and ``patch`` cells,
+  the paired difference with the per-cell oracle (``agents.search.oracle``: the best constant
+  for the cell, found on train-role draws) with a 95% interval excluding zero.
+- **(d) the recipe, not the seed**: each training seed's success (the policies whose names
+  contain a ``--seeds`` text) minus the best contender's on the same suite, and the t-interval
+  of their mean over the seeds; met with at least ``MIN_SEEDS`` seeds and the interval above 0.
 
-With ``--no-oracle`` (its ``oracle.json`` is not at hand; it takes hours to search again),
-goals 1 and 2 are checked on the policy's own episodes, goals 3 and 4 are reported as
-not computed, and the change and patch courses are compared with each contender instead.
-
-Every number is descriptive of one run on one suite; the claims made from it follow
-``docs/statistics.md`` (one primary comparison per contender, the rest Holm-corrected).
+Every number is descriptive of one run on one suite; they are claims only on a held-out suite
+walked once (``docs/statistics.md``).
 """
 
 from __future__ import annotations
@@ -40,112 +42,184 @@ import numpy as np
 from biped_slope_env.fileio import atomic_write_text
 
 CHANGING = ("change", "patch")  # the cells whose ground, load or friction change mid-course
+SLOW_LOADED_DOWN = "down|T2.3-3.0|2.5-5kg"
+BASELINE = "baseline"  # the hand-tuned gains' name in the episodes files
+MIN_SEEDS = 5
+ALPHA = 0.05
 
 
-def check(episodes: list[dict], policy: str, oracle: dict | None,
-          learned: str = "ppo:") -> dict:
-    """The four goals for ``policy``; ``oracle`` is ``agents/oracle.py``'s ``oracle.json``, or
-    None for goals 1 and 2 alone (on ``policy``'s own episodes; ``headroom`` and
-    ``changing_vs_oracle`` are then None). Policies whose names contain ``learned`` (other
-    training seeds) are not contenders."""
-    from agents.search.oracle import aligned, completions, recovered, widest
-    from biped_slope_env.benchmark.stats import detectable_difference, paired_bootstrap_ci
+def scores(episodes: list[dict], name: str) -> tuple[np.ndarray, np.ndarray, list]:
+    """``name``'s unit scores, the units' cells and keys (``stats.unit_scores``)."""
+    from biped_slope_env.benchmark.stats import unit_scores
 
-    def changing_pair(a, b) -> dict:  # on the change and patch courses
-        a, b = a[changing], b[changing]
-        n = int(changing.sum())
-        return dict(policy=int(a.sum()), n=n, diff=paired_bootstrap_ci(a, b, cells[changing]),
-                    detectable=detectable_difference(float(np.mean(a != b)), n))
+    mine = [e for e in episodes if e["policy"] == name and e.get("cell")]
+    if not mine:
+        raise ValueError(f"{name}: no episodes on a stratified suite")
+    v, cells, keys = unit_scores(mine)
+    return v, np.array(cells), keys
 
-    if oracle is None:
-        keys = [(e["cell"], e["seed"]) for e in episodes if e["policy"] == policy]
+
+def aligned(episodes: list[dict], name: str, keys: list) -> np.ndarray:
+    """``name``'s unit scores in the order of ``keys``; a ``ValueError`` unless it walked
+    exactly those units."""
+    v, _, mine = scores(episodes, name)
+    index = dict(zip(mine, v, strict=True))
+    if set(index) != set(keys):
+        raise ValueError(f"{name}: its episodes are not the policy under test's")
+    return np.array([index[k] for k in keys])
+
+
+def band_of(cell: str) -> str:
+    """The family x T band of a cell (``change`` and ``patch`` are bands of their own)."""
+    return cell if cell in CHANGING else "|".join(cell.split("|")[:2])
+
+
+def oracle_records(oracle: dict) -> list[dict]:
+    """The oracle's records (``oracle.json``) as episode records of a policy named ``oracle``;
+    records known as counts only (``oracle`` None) are left out."""
+    return [dict(policy="oracle", cell=r["cell"], seed=r["seed"], success=bool(r["oracle"]),
+                 **({"group": r["group"]} if r.get("group") else {}))
+            for r in oracle["records"] if r["oracle"] is not None]
+
+
+def check(episodes: list[dict], policy: str, oracle: dict | None = None,
+          learned: str = "ppo:", seeds: tuple[str, ...] = (), drop: float = 0.2) -> dict:
+    """The goals (a)-(d) for ``policy`` on ``episodes`` (one suite's)."""
+    from biped_slope_env.benchmark.stats import (
+        holm_intervals,
+        one_sided_power,
+        paired_bootstrap_test,
+    )
+
+    a, cells, keys = scores(episodes, policy)
+    names = list(dict.fromkeys(e["policy"] for e in episodes))
+    contenders = [n for n in names if n != policy and learned not in n
+                  and not any(s in n for s in seeds)]
+    if not contenders:
+        raise ValueError("no contender in the episodes")
+    them = {n: aligned(episodes, n, keys) for n in contenders}
+    out = dict(policy=policy, units=len(keys), success=float(a.mean()), drop=drop,
+               contenders={n: float(v.mean()) for n, v in them.items()})
+    # (a)
+    tests = {n: paired_bootstrap_test(a, v, cells) for n, v in them.items()}
+    out["a"] = holm_intervals(tests, ALPHA)
+    out["a_met"] = all(t["significant"] and t["diff"] > 0 for t in out["a"].values())
+    # (b)
+    bands = np.array([band_of(c) for c in cells])
+    rows = []
+    for band in dict.fromkeys(bands.tolist()):
+        m = bands == band
+        n = int(m.sum())
+        worst = None
+        for name, v in them.items():
+            t = paired_bootstrap_test(a[m], v[m], cells[m], n_boot=4000)
+            d = a[m] - v[m]
+            sd = max(float(d.std(ddof=1)) if n > 1 else 0.0, float(np.sqrt(drop - drop**2)))
+            row = dict(band=band, contender=name, n=n, policy=float(a[m].mean()),
+                       other=float(v[m].mean()), diff=t["diff"], p_less=t["p_less"],
+                       loss=bool(t["p_less"] < ALPHA), power=one_sided_power(n, sd, drop))
+            rank = (row["loss"], -row["p_less"], -row["diff"])  # the closest contender
+            if worst is None or rank > (worst["loss"], -worst["p_less"], -worst["diff"]):
+                worst = row
+            if row["loss"]:
+                rows.append(row)
+        out.setdefault("b_bands", []).append(worst)
+    out["b_losses"] = rows
+    slow = cells == SLOW_LOADED_DOWN
+    if BASELINE in them and slow.any():
+        out["b_slow_loaded_down"] = dict(n=int(slow.sum()), policy=float(a[slow].mean()),
+                                         baseline=float(them[BASELINE][slow].mean()))
     else:
-        recs = oracle["records"]
-        keys = [(r["cell"], r["seed"]) for r in recs]
-    cells = np.array([k[0] for k in keys])
+        out["b_slow_loaded_down"] = None
+    sl = out["b_slow_loaded_down"]
+    out["b_met"] = not rows and (sl is None or sl["policy"] >= sl["baseline"])
+    # (c)
+    out["c"] = None
     changing = np.isin(cells, CHANGING)
-    a = aligned(episodes, policy, keys)
-    out = dict(policy=policy, success=float(a.mean()), contenders={}, cell_losses={},
-               changing_vs_contenders={})
-    for name in dict.fromkeys(e["policy"] for e in episodes):
-        if name == policy or learned in name:
-            continue
-        b = aligned(episodes, name, keys)
-        d = paired_bootstrap_ci(a, b, cells)
-        out["contenders"][name] = dict(success=float(b.mean()), diff=d, beaten=d[1] > 0)
-        losses = []
-        for c in dict.fromkeys(cells):
-            m = cells == c
-            dc = paired_bootstrap_ci(a[m], b[m], n_boot=2000)
-            if dc[2] < 0:
-                losses.append(dict(cell=str(c), diff=dc, policy=int(a[m].sum()),
-                                   contender=int(b[m].sum()), n=int(m.sum())))
-        out["cell_losses"][name] = losses
-        if changing.any():
-            out["changing_vs_contenders"][name] = dict(changing_pair(a, b),
-                                                       contender=int(b[changing].sum()))
-    if oracle is None:
-        out["headroom"] = out["changing_vs_oracle"] = None
-        return out
-    orcs = completions(oracle)  # one, unless some cells' outcomes are known as counts only
-    orc = orcs[0]  # means and counts are the same in every completion
-    single = np.array([r["single"] for r in recs], dtype=float)
-    out["headroom"] = dict(
-        oracle=float(orc.mean()), single=float(single.mean()), recovered=recovered(a, single, orc),
-        half_margin=widest([paired_bootstrap_ci(a, (single + o) / 2, cells) for o in orcs]),
-        completions=len(orcs))
-    if not changing.any():
-        out["changing_vs_oracle"] = None
-        return out
-    pairs = [changing_pair(a, o) for o in orcs]
-    out["changing_vs_oracle"] = dict(pairs[0], diff=widest([p["diff"] for p in pairs]),
-                                     detectable=min(p["detectable"] for p in pairs),
-                                     oracle=int(orc[changing].sum()))
+    if oracle is not None and changing.any():
+        o = _aligned_subset(oracle_records(oracle), keys, changing)
+        t = paired_bootstrap_test(a[changing], o[changing], cells[changing])
+        lo, hi = np.quantile(t["boots"], [ALPHA / 2, 1 - ALPHA / 2])
+        out["c"] = dict(n=int(changing.sum()), policy=float(a[changing].mean()),
+                        oracle=float(o[changing].mean()), diff=t["diff"], low=float(lo),
+                        high=float(hi), met=bool(lo > 0))
+    # (d)
+    out["d"] = None
+    runs = [n for n in names if any(s in n for s in seeds)]
+    if runs:
+        from scipy import stats
+
+        best = max(them, key=lambda n: them[n].mean())
+        diffs = [float(aligned(episodes, n, keys).mean() - them[best].mean()) for n in runs]
+        k = len(diffs)
+        mean = float(np.mean(diffs))
+        half = float(stats.t.ppf(0.975, k - 1) * np.std(diffs, ddof=1) / np.sqrt(k)) \
+            if k > 1 else float("nan")
+        out["d"] = dict(best_contender=best, seeds=dict(zip(runs, diffs, strict=True)),
+                        mean=mean, low=mean - half, high=mean + half,
+                        met=bool(k >= MIN_SEEDS and mean - half > 0))
     return out
 
 
-def markdown(r: dict) -> str:
-    def ci(d):
-        return f"{d[0]:+.3f} [{d[1]:+.3f}, {d[2]:+.3f}]"
+def _aligned_subset(recs: list[dict], keys: list, changing: np.ndarray) -> np.ndarray:
+    """The oracle's scores on the changing units (nan elsewhere: (c) reads only those, and some
+    of its other cells may be known as counts only)."""
+    v, _, mine = scores(recs, "oracle")
+    index = dict(zip(mine, v, strict=True))
+    want = [k for k, c in zip(keys, changing, strict=True) if c]
+    if not set(want) <= set(index):
+        raise ValueError("the oracle's records do not cover the changing courses walked")
+    return np.array([index[k] if c else np.nan for k, c in zip(keys, changing, strict=True)])
 
-    lines = [f"Goals for {r['policy']} ({r.get('suite', '')} success {r['success']:.3f}):",
-             "",
-             "1. Beats each contender (paired difference, 95% interval within cells):", ""]
-    for name, c in r["contenders"].items():
-        lines.append(f"   - {name} ({c['success']:.3f}): {ci(c['diff'])}: "
-                     f"{'met' if c['beaten'] else 'not met'}")
-    lines += ["", "2. Cells lost by more than the interval (paired, within the cell):", ""]
-    for name, losses in r["cell_losses"].items():
-        text = ", ".join(f"{x['cell']} {x['policy']}/{x['n']} vs {x['contender']}/{x['n']}"
-                         for x in losses) or "none"
-        lines.append(f"   - against {name}: {text}")
-    h, c = r["headroom"], r["changing_vs_oracle"]
-    if h is None:
-        lines += ["", "3. Headroom recovered: not computed (no oracle given)", "",
-                  "4. On the change and patch courses: not computed (no oracle given)"]
+
+def markdown(r: dict) -> str:
+    def ci(d, lo, hi):
+        return f"{d:+.3f} [{lo:+.3f}, {hi:+.3f}]"
+
+    verdict = {True: "met", False: "not met", None: "not computed"}
+    lines = [f"Goals for {r['policy']} on {r.get('suite', 'the suite')} ({r['units']} units, "
+             f"success {r['success']:.3f}):", "",
+             f"(a) beats each contender (Holm over {len(r['a'])}): "
+             f"{verdict[r['a_met']]}", "",
+             "| contender | success | difference [Holm-level interval] | level | p (Holm) |",
+             "|---|---:|---:|---:|---:|"]
+    for name, t in r["a"].items():
+        lines.append(f"| {name} | {r['contenders'][name]:.3f} | "
+                     f"{ci(t['diff'], t['low'], t['high'])} | {100 * t['level']:.1f}% | "
+                     f"{t['p_holm']:.4f} |")
+    sl = r["b_slow_loaded_down"]
+    lines += ["", f"(b) not worse in any family x T band (one-sided 5%, power against a drop "
+              f"of {r['drop']:.1f}): {verdict[r['b_met']]}", "",
+              "| band | units | policy | closest contender | its success | difference | "
+              "p (policy less) | power |", "|---|---:|---:|---|---:|---:|---:|---:|"]
+    for b in r["b_bands"]:
+        lines.append(f"| {b['band']} | {b['n']} | {b['policy']:.3f} | {b['contender']} | "
+                     f"{b['other']:.3f} | {b['diff']:+.3f} | {b['p_less']:.3f} | "
+                     f"{b['power']:.2f} |")
+    if r["b_losses"]:
+        lines += ["", "Losses: " + ", ".join(f"{x['band']} against {x['contender']} "
+                                             f"({x['diff']:+.3f}, p {x['p_less']:.3f})"
+                                             for x in r["b_losses"])]
+    if sl is not None:
+        lines += ["", f"Slow, loaded downhills ({SLOW_LOADED_DOWN}, {sl['n']} units): the "
+                  f"policy {sl['policy']:.3f}, the hand-tuned gains {sl['baseline']:.3f}"]
+    c = r["c"]
+    lines += [""]
+    if c is None:
+        lines.append("(c) against the oracle on the changing courses: not computed")
     else:
-        m = h["half_margin"]
-        verdict = ("met" if m[1] > 0 else "met on the point estimate, not the interval"
-                   if m[0] >= 0 else "not met")
-        lines += ["", f"3. Headroom recovered: {100 * h['recovered']:.0f}% (oracle "
-                  f"{h['oracle']:.3f}, single constant {h['single']:.3f}; the goal is 50%); "
-                  f"policy - (single + oracle) / 2 = {ci(m)}: {verdict}"
-                  + (f" (widest over {h['completions']} placements of the cells known as "
-                     "counts only)" if h["completions"] > 1 else ""), ""]
-    if h is not None and c is None:
-        lines.append("4. On the change and patch courses: none in these episodes")
-    elif h is not None:
-        lines.append(f"4. On the change and patch courses: {c['policy']}/{c['n']} against the "
-                     f"oracle's {c['oracle']}/{c['n']}, difference {ci(c['diff'])}: "
-                     f"{'met' if c['diff'][1] > 0 else 'not met'} (at this discordance an "
-                     f"interval excludes zero from {c['detectable']:+.3f}, "
-                     f"{c['detectable'] * c['n']:.1f} courses)")
-    if r["changing_vs_contenders"]:
-        lines += ["", "On the change and patch courses against each contender (paired, within "
-                  "the two cells):", ""]
-        for name, x in r["changing_vs_contenders"].items():
-            lines.append(f"   - {name}: {x['policy']}/{x['n']} vs {x['contender']}/{x['n']}, "
-                         f"{ci(x['diff'])} (detectable from {x['detectable']:+.3f})")
+        lines.append(f"(c) against the oracle on the changing courses ({c['n']} units): "
+                     f"{c['policy']:.3f} against {c['oracle']:.3f}, "
+                     f"{ci(c['diff'], c['low'], c['high'])}: {verdict[c['met']]}")
+    d = r["d"]
+    lines += [""]
+    if d is None:
+        lines.append("(d) across seeds: not computed")
+    else:
+        lines.append(f"(d) across {len(d['seeds'])} seeds, minus the best contender "
+                     f"({d['best_contender']}): mean {ci(d['mean'], d['low'], d['high'])} "
+                     f"(t-interval): {verdict[d['met']]}; per seed "
+                     + ", ".join(f"{v:+.3f}" for v in d["seeds"].values()))
     return "\n".join(lines) + "\n"
 
 
@@ -156,12 +230,14 @@ def main(argv=None) -> int:
     ap.add_argument("--policy", required=True, help="the policy under test (its name there)")
     ap.add_argument("--suite", default="heldout",
                     help="the stratified suite whose episodes are judged (default: heldout)")
-    ap.add_argument("--oracle", default="results/oracle/oracle.json")
-    ap.add_argument("--no-oracle", action="store_true",
-                    help="without an oracle: goals 1-2 only, and the change courses against "
-                         "each contender")
+    ap.add_argument("--oracle", default=None, help="the per-cell oracle's oracle.json, for (c)")
+    ap.add_argument("--seeds", action="append", default=[], metavar="TEXT",
+                    help="the training seeds for (d): policies whose names contain this "
+                         "(repeatable)")
     ap.add_argument("--learned", default="ppo:",
                     help="names containing this are other learned runs, not contenders")
+    ap.add_argument("--drop", type=float, default=0.2,
+                    help="the drop in success whose power (b) states (default: 0.2)")
     ap.add_argument("--out", default=None, help="Markdown to write (and .json beside it)")
     args = ap.parse_args(argv)
     from biped_slope_env.benchmark.merge import read_episodes
@@ -175,15 +251,20 @@ def main(argv=None) -> int:
     if args.policy not in names:
         raise SystemExit(f"error: no policy {args.policy!r} on {args.suite}; there are: "
                          f"{', '.join(sorted(names)) or 'none'}")
+    oracle = None
+    if args.oracle:
+        try:
+            oracle = json.loads(pathlib.Path(args.oracle).read_text())
+        except (OSError, ValueError) as e:
+            raise SystemExit(f"error: --oracle {args.oracle}: {e}") from None
+        if oracle.get("suite", "dev") != args.suite:
+            raise SystemExit(f"error: the oracle in {args.oracle} walked "
+                             f"{oracle.get('suite', 'dev')}, not {args.suite}")
     try:
-        oracle = None if args.no_oracle else json.loads(pathlib.Path(args.oracle).read_text())
-    except FileNotFoundError:
-        raise SystemExit(f"error: no oracle at {args.oracle} (run python -m agents.search.oracle "
-                         "first, or pass --no-oracle)") from None
-    if oracle is not None and oracle.get("suite", "dev") != args.suite:
-        raise SystemExit(f"error: the oracle in {args.oracle} walked {oracle.get('suite', 'dev')}, "
-                         f"not {args.suite}")
-    r = check(episodes, args.policy, oracle, args.learned) | {"suite": args.suite}
+        r = check(episodes, args.policy, oracle, args.learned, tuple(args.seeds), args.drop)
+    except ValueError as e:
+        raise SystemExit(f"error: {e}") from None
+    r["suite"] = args.suite
     text = markdown(r)
     print(text)
     if args.out:

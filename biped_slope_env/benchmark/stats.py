@@ -9,7 +9,7 @@ from scipy import stats
 
 __all__ = ["METRICS", "wilson_interval", "paired_success", "mean_ci", "aggregate",
            "stratified_bootstrap_ci", "paired_bootstrap_ci", "detectable_difference", "holm",
-           "unit_scores"]
+           "unit_scores", "paired_bootstrap_test", "holm_intervals", "one_sided_power"]
 
 # per-episode measurements averaged per results row, each with its 95% half-width "<key>_ci95"
 METRICS = ("distance_m", "slope_error_deg", "cog_rms_m", "torso_rms_deg", "energy_j", "return")
@@ -106,15 +106,19 @@ def stratified_bootstrap_ci(values, strata=None, n_boot: int = 10_000, level: fl
     from within the cells, not from how many episodes each cell happened to get.
     """
     v = np.asarray(values, dtype=float)
+    boots = _bootstrap_means(v, strata, n_boot, seed)
+    a = (1.0 - level) / 2
+    return float(v.mean()), float(np.quantile(boots, a)), float(np.quantile(boots, 1 - a))
+
+
+def _bootstrap_means(v: np.ndarray, strata, n_boot: int, seed: int) -> np.ndarray:
     groups = _strata_index(np.zeros(len(v)) if strata is None else strata)
     rng = np.random.default_rng(seed)
     total = np.zeros(n_boot)
     for idx in groups:
         picks = rng.integers(0, len(idx), (n_boot, len(idx)))
         total += v[idx][picks].sum(axis=1)
-    boots = total / len(v)
-    a = (1.0 - level) / 2
-    return float(v.mean()), float(np.quantile(boots, a)), float(np.quantile(boots, 1 - a))
+    return total / len(v)
 
 
 def paired_bootstrap_ci(a, b, strata=None, n_boot: int = 10_000, level: float = 0.95,
@@ -123,6 +127,45 @@ def paired_bootstrap_ci(a, b, strata=None, n_boot: int = 10_000, level: float = 
     (within strata), so that both policies are always compared on the same draws."""
     d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
     return stratified_bootstrap_ci(d, strata, n_boot, level, seed)
+
+
+def paired_bootstrap_test(a, b, strata=None, n_boot: int = 10_000, seed: int = 0) -> dict:
+    """The paired difference ``a - b`` (resampled within strata) with its bootstrap p-values:
+    ``p`` two-sided, ``p_less`` one-sided for "a scores less than b" (both as (k + 1) /
+    (n_boot + 1), never zero), and the bootstrap means ``boots`` for intervals at any level."""
+    d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
+    boots = _bootstrap_means(d, strata, n_boot, seed)
+    le, ge = (np.sum(boots <= 0) + 1) / (n_boot + 1), (np.sum(boots >= 0) + 1) / (n_boot + 1)
+    return dict(diff=float(d.mean()), p=float(min(1.0, 2 * min(le, ge))), p_less=float(ge),
+                boots=boots)
+
+
+def holm_intervals(tests: dict[str, dict], alpha: float = 0.05) -> dict[str, dict]:
+    """Holm-corrected comparisons of a family (``paired_bootstrap_test`` results by name): each
+    with its Holm-adjusted p and its interval at its step's level. The comparison with the
+    i-th smallest p (from 0) of m gets level 1 - alpha / (m - i); it is ``significant`` when its
+    adjusted p is below ``alpha``, exactly when that interval excludes zero (up to the
+    bootstrap's resolution)."""
+    names = list(tests)
+    adjusted = holm([tests[n]["p"] for n in names])
+    order = sorted(range(len(names)), key=lambda i: tests[names[i]]["p"])
+    out = {}
+    for rank, i in enumerate(order):
+        t, level = tests[names[i]], 1 - alpha / (len(names) - rank)
+        lo, hi = np.quantile(t["boots"], [(1 - level) / 2, (1 + level) / 2])
+        out[names[i]] = dict(diff=t["diff"], low=float(lo), high=float(hi), level=float(level),
+                             p=t["p"], p_holm=float(adjusted[i]),
+                             significant=bool(adjusted[i] < alpha))
+    return {n: out[n] for n in names}
+
+
+def one_sided_power(n: int, sd: float, drop: float, alpha: float = 0.05) -> float:
+    """The normal-approximation power of a one-sided paired test at ``alpha`` on ``n`` units
+    to find a true drop of ``drop`` in the mean when the per-unit difference has standard
+    deviation ``sd``: Phi(drop sqrt(n) / sd - z_(1-alpha))."""
+    if n < 1 or sd <= 0:
+        raise ValueError(f"n = {n}, sd = {sd}: need n >= 1 and sd > 0")
+    return float(stats.norm.cdf(drop * math.sqrt(n) / sd - stats.norm.ppf(1 - alpha)))
 
 
 def detectable_difference(discordance: float, n: int, z: float = 1.96) -> float:
