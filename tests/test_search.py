@@ -58,3 +58,80 @@ def test_the_budget_is_shared_by_the_restarts_and_each_restart_doubles_the_popul
     assert sizes == [9, 18, 36] and search.run == 2  # pycma's 4 + 3 ln 6, doubled twice
     assert 600 <= search.used < 600 + 36 * 5
     assert len(search.finalists) == 6  # each run's final mean and its best late candidate
+
+
+def test_the_cell_oracle_searches_each_cell_on_its_own_fresh_draws_and_resumes(
+        monkeypatch, tmp_path):
+    """A synthetic fitness whose best action differs by cell: each cell's search walks only
+    that cell's draws, new each generation, and picks near its own optimum; a finished cell is
+    not searched again; --walk pairs every suite episode with its cell's pick."""
+    pytest.importorskip("cma")
+    import json
+
+    from agents.search import cell_oracle
+    from biped_slope_env.benchmark import stratified
+
+    best = {"change": 0.5, "patch": -0.5}
+    seen: list[tuple[str, tuple]] = []
+
+    def fake_score(kind, cands, estimator, specs, workers, address):
+        cell = {s.cell for s in specs}
+        assert len(cell) == 1
+        seen.append((cell.pop(), tuple(s.seed for s in specs)))
+        x = np.asarray(cands)
+        return np.column_stack([1.0 - np.abs(x - best[seen[-1][0]]).mean(axis=1),
+                                np.zeros(len(cands))])
+
+    monkeypatch.setattr(cmaes, "score", fake_score)
+    out = tmp_path / "oracle"
+    args = ["--out", str(out), "--budget", "240", "--episodes", "4", "--workers", "1"]
+    assert cell_oracle.main([*args, "--cells", "change"]) == 0
+    picks = json.loads((out / "picks.json").read_text())
+    assert picks["change"]["budget_episodes"] >= 240 and picks["change"]["fresh_draws"]
+    assert np.abs(np.array(picks["change"]["action"]) - 0.5).mean() < 0.25  # moved from 0
+    draws = [s for c, s in seen if c == "change"]
+    assert len(set(draws)) == len(draws)  # fresh every generation, and for the selection
+    n_before = len(seen)
+    assert cell_oracle.main([*args, "--cells", "change", "patch"]) == 0
+    assert {c for c, _ in seen[n_before:]} == {"patch"}  # change was done: not searched again
+    picks = json.loads((out / "picks.json").read_text())
+    assert np.abs(np.array(picks["patch"]["action"]) + 0.5).mean() < 0.25
+    assert not list(out.glob("*.cma.pkl"))
+
+    gains = tmp_path / "single.json"
+    gains.write_text(json.dumps({"action": [0.0] * 6}))
+    monkeypatch.setattr(cell_oracle, "map_jobs", lambda fn, jobs, *a, **k: [
+        (job[1][0] > 0.2, 0.0) for job in jobs])
+    twin = [s for s in stratified.heldout_suite(seed=59_000) if s.cell in best][:12]
+    monkeypatch.setattr(stratified, "stratified_suite", lambda suite: twin)
+    assert cell_oracle.main(["--out", str(out), "--walk", "heldout", "--single", str(gains),
+                             "--workers", "1"]) == 0
+    result = json.loads((out / "oracle_heldout.json").read_text())
+    assert result["suite"] == "heldout" and len(result["records"]) == 12
+    assert all(r["group"] for r in result["records"])
+    assert all(r["oracle"] == (r["cell"] == "change") and not r["single"]
+               for r in result["records"])
+
+
+def test_distilling_recovers_a_schedule_exactly_and_interpolates_as_a_schedule_does():
+    """Actions that are a schedule over the distillation's grid are fitted back to that table
+    (the ridge aside), and the fitted table, written as a schedule, acts as the fit says."""
+    from agents.policies.schedule import SchedulePolicy
+    from agents.search.distill import GRID, INPUTS, fit_table, weights
+
+    rng = np.random.default_rng(1)
+    corners = int(np.prod([len(g) for g in GRID]))
+    truth = rng.uniform(-0.8, 0.8, (corners, 6))
+    contexts = np.column_stack([rng.uniform(0.9, 3.1, 3000), rng.uniform(-1.0, 6.0, 3000),
+                                rng.uniform(-12.0, 12.0, 3000)])
+    actions = np.array([weights(GRID, c) @ truth for c in contexts])
+    table = fit_table(contexts, actions, GRID, ridge=1e-9)
+    assert np.allclose(table, truth, atol=1e-4)
+    schedule = SchedulePolicy(list(INPUTS), GRID, table, load_estimator=[0.0] * 9)
+    for c in contexts[:50]:
+        assert np.allclose(schedule.action_at(c), weights(GRID, c) @ table, atol=1e-5)
+    # a corner no context reaches keeps the mean action (the ridge's pull)
+    far = contexts[contexts[:, 0] < 2.0]
+    table = fit_table(far, actions[contexts[:, 0] < 2.0], GRID, ridge=1e-3)
+    last = np.array(table).reshape(5, 3, 3, 6)[-1]
+    assert np.allclose(last, actions[contexts[:, 0] < 2.0].mean(axis=0), atol=1e-6)

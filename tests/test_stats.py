@@ -335,3 +335,27 @@ def test_nuisance_variants_are_scored_together_as_one_success_probability():
     assert rows[0]["paired"]["B"]["diff"] == pytest.approx((0.5 + 1.0) / 6)
     assert rows[0]["cells"] == {"a": [5, 8], "b": [2, 4]}  # the per-cell table counts walks
     assert unit_scores([dict(seed=1, success=True)])[1] is None  # no cells: no strata
+
+
+def test_sample_efficiency_averages_seeds_on_the_evaluations_they_share(tmp_path):
+    """Two learners, two seeds each: the mean and range per evaluation, the plateau where the
+    mean first comes within 0.02 of its best; runs evaluated elsewhere are an error."""
+    from agents.training.sample_efficiency import summarise
+
+    def run(name, succ, steps=(3000, 6000, 9000)):
+        d = tmp_path / name
+        d.mkdir()
+        s = np.array([[1.0] * int(round(10 * v)) + [0.0] * (10 - int(round(10 * v)))
+                      for v in succ])
+        np.savez(d / "evaluations.npz", timesteps=np.array(steps[:len(succ)]), successes=s,
+                 results=np.zeros_like(s), ep_lengths=np.zeros_like(s))
+        return d
+
+    out = summarise({"A": [run("a0", [0.2, 0.6, 0.7]), run("a1", [0.4, 0.8, 0.7])],
+                     "B": [run("b0", [0.5, 0.5]), run("b1", [0.7, 0.5, 0.9])]})
+    assert out["A"]["mean"] == pytest.approx([0.3, 0.7, 0.7])
+    assert out["A"]["low"] == pytest.approx([0.2, 0.6, 0.7])
+    assert out["A"]["decisions_to_plateau"] == 6000
+    assert out["B"]["decisions"] == [3000, 6000]  # the evaluations both seeds reached
+    with pytest.raises(ValueError, match="other decisions"):
+        summarise({"C": [run("c0", [0.5, 0.5]), run("c1", [0.5, 0.5], steps=(2000, 4000))]})

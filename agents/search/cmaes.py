@@ -114,21 +114,27 @@ def key(sr) -> float:
     return float(sr[0] + RETURN_SCALE * sr[1])
 
 
-def generation_draw(seed: int, generation: int, n: int) -> list:
-    """The fresh train-role episodes of one generation: drawn as the learners draw theirs."""
-    from biped_slope_env.benchmark.stratified import CHANGE_MIX, draw_episode
+def generation_draw(seed: int, generation: int, n: int, cell: str | None = None) -> list:
+    """The fresh train-role episodes of one generation: drawn as the learners draw theirs, or,
+    for ``cell``, that cell's episodes (the changing courses of the second design), from a
+    stream of the cell's own."""
+    from biped_slope_env.benchmark.stratified import CHANGE_MIX, _draw, cells, draw_episode
 
-    rng = np.random.default_rng([DRAW_BASE, seed, generation])
-    return [draw_episode(rng, *CHANGE_MIX, design=2) for _ in range(n)]
+    if cell is None:
+        rng = np.random.default_rng([DRAW_BASE, seed, generation])
+        return [draw_episode(rng, *CHANGE_MIX, design=2) for _ in range(n)]
+    rng = np.random.default_rng([DRAW_BASE, seed, generation, 1 + cells().index(cell)])
+    return [_draw(cell, rng, design=2) for _ in range(n)]
 
 
 class Search:
     """The IPOP state: the runs so far, the current optimiser, the history and the budget."""
 
     def __init__(self, kind: str, x0, sigma: float, popsize: int, budget: int, restarts: int,
-                 seed: int) -> None:
+                 seed: int, cell: str | None = None) -> None:
         self.kind, self.sigma, self.budget, self.restarts, self.seed = (kind, sigma, budget,
                                                                         restarts, seed)
+        self.cell = cell  # draw only this cell's episodes (the per-cell oracle)
         self.x0 = np.asarray(x0, dtype=float)
         self.popsize0 = popsize or 4 + int(3 * np.log(dims(kind)))
         self.run, self.used, self.generation, self.history = 0, 0, 0, []
@@ -156,7 +162,8 @@ class Search:
         cands = self.es.ask()
         if self.generation == 0:
             cands[0] = self.x0.copy()  # the starting point is always scored
-        specs = generation_draw(self.seed, self.generation, n_episodes)
+        specs = generation_draw(self.seed, self.generation, n_episodes,
+                                getattr(self, "cell", None))
         sr = score(self.kind, cands, estimator, specs, workers, address)
         self.es.tell(cands, [-key(r) for r in sr])
         walked = len(cands) * len(specs)

@@ -54,13 +54,12 @@ class SuiteEnv(gym.Wrapper):
 
 class StratifiedTrainEnv(gym.Wrapper):
     """Each reset draws a fresh episode from the stratified distribution (``stratified.
-    draw_episode``): what learners sample, the cells of ``val``, ``dev`` and ``heldout`` drawn alike
-    but from the env's own seeded generator, so never their episodes (``change_fraction``,
-    ``patch_fraction`` and ``t_band_weights`` set the odds, ``design`` the changing courses:
-    ``stratified.draw_episode``). Make
-    the env with
-    ``course_steps=stratified.COURSE_STEPS``. Named in a config's ``env_wrapper`` (rl-zoo's
-    key), ``train.py`` applies it to the training envs only."""
+    draw_episode``): what learners sample, the cells of ``val``, ``dev`` and ``heldout`` drawn
+    alike but from the env's own seeded generator, so never their episodes
+    (``change_fraction``, ``patch_fraction`` and ``t_band_weights`` set the odds, ``design`` the
+    changing courses). Make the env with ``course_steps=stratified.COURSE_STEPS``. Named in a
+    config's ``env_wrapper`` (rl-zoo's key), ``train.py`` applies it to the training envs only.
+    """
 
     def __init__(self, env: gym.Env, change_fraction: float = 0.125,
                  patch_fraction: float = 0.0,
