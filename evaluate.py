@@ -17,7 +17,8 @@ uphill, downhill, mixed, steep, test, train, hard), whose episodes each draw the
 nuisances (slope start +-2 cm, angle +-0.5 deg, friction 0.8-1.2; --exact walks the grounds as
 given), a custom ground "x_start:angle_deg,...", or a fixed stratified suite (val, val_changing,
 dev, heldout: defined by their own seeds; --episodes, --seed, --exact and --steps do not apply
-to them; heldout walks every episode as its nuisance variants, scored together).
+to them; heldout walks every episode as its nuisance variants, scored together, and only
+with --final).
 --condition NAME=VALUE fixes a task condition for every episode. docs/benchmark.md describes
 the suites and the statistics.
 
@@ -98,7 +99,13 @@ def parse_args(argv=None):
                     help="write episode.mp4 of the first episode of the first policy "
                          "(headless: set MUJOCO_GL=egl)")
     ap.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    ap.add_argument("--final", action="store_true",
+                    help="the policies are final: needed to walk heldout, which is walked once "
+                         "per shipped policy (recorded in manifest.json)")
     args = ap.parse_args(argv)
+    if "heldout" in (args.slope_set or []) and not args.final:
+        ap.error("heldout is walked once, by final policies: pass --final (develop on val or "
+                 "dev)")
     if args.episodes is not None and args.episodes < 1:
         ap.error("--episodes must be >= 1")
     if not 1 <= args.steps <= 100:

@@ -273,3 +273,12 @@ def test_options_a_fixed_suite_ignores_are_named_and_ignored():
     (name, specs), = evaluate.build_sets(args)
     assert len(specs) == 150 and {s.conditions["course_steps"] for s in specs} == {14}
     assert evaluate.fixed_suite_warnings(evaluate.parse_args(["--slope-set", "val"])) == []
+
+
+def test_heldout_is_walked_only_by_final_policies(tmp_path, capsys):
+    with pytest.raises(SystemExit) as e:
+        evaluate.parse_args(["--slope-set", "heldout", "--out", str(tmp_path / "r")])
+    assert e.value.code == 2
+    assert "heldout is walked once, by final policies: pass --final" in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()
+    assert evaluate.parse_args(["--slope-set", "heldout", "--final"]).final
