@@ -179,6 +179,7 @@ def test_goal_check_on_a_known_case():
     assert one_sided_power(20, sd, 0.2) == pytest.approx(flat["power"])
     c = r["c"]
     assert (c["policy"], c["oracle"], c["n"]) == (0.9, 0.2, 20) and c["met"]
+    assert c["detectable"] == pytest.approx(1.96 * (14 / 20 / (20 + 1.96 ** 2)) ** 0.5)
     d = r["d"]  # the best contender: the hand-tuned gains (0.5) over C (0.333)
     assert d["best_contender"] == "baseline"
     assert list(d["seeds"].values()) == pytest.approx([43 / 60 - 0.5, 40 / 60 - 0.5])

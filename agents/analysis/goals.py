@@ -86,6 +86,7 @@ def check(episodes: list[dict], policy: str, oracle: dict | None = None,
           learned: str = "ppo:", seeds: tuple[str, ...] = (), drop: float = 0.2) -> dict:
     """The goals (a)-(d) for ``policy`` on ``episodes`` (one suite's)."""
     from biped_slope_env.benchmark.stats import (
+        detectable_difference,
         holm_intervals,
         one_sided_power,
         paired_bootstrap_test,
@@ -142,7 +143,9 @@ def check(episodes: list[dict], policy: str, oracle: dict | None = None,
         lo, hi = np.quantile(t["boots"], [ALPHA / 2, 1 - ALPHA / 2])
         out["c"] = dict(n=int(changing.sum()), policy=float(a[changing].mean()),
                         oracle=float(o[changing].mean()), diff=t["diff"], low=float(lo),
-                        high=float(hi), met=bool(lo > 0))
+                        high=float(hi), met=bool(lo > 0),
+                        detectable=detectable_difference(
+                            float(np.mean(a[changing] != o[changing])), int(changing.sum())))
     # (d)
     out["d"] = None
     runs = [n for n in names if any(s in n for s in seeds)]
@@ -210,7 +213,8 @@ def markdown(r: dict) -> str:
     else:
         lines.append(f"(c) against the oracle on the changing courses ({c['n']} units): "
                      f"{c['policy']:.3f} against {c['oracle']:.3f}, "
-                     f"{ci(c['diff'], c['low'], c['high'])}: {verdict[c['met']]}")
+                     f"{ci(c['diff'], c['low'], c['high'])}: {verdict[c['met']]} (at this "
+                     f"discordance an interval excludes zero from {c['detectable']:+.3f})")
     d = r["d"]
     lines += [""]
     if d is None:
