@@ -360,3 +360,14 @@ def test_sample_efficiency_averages_seeds_on_the_evaluations_they_share(tmp_path
     assert out["B"]["decisions"] == [3000, 6000]  # the evaluations both seeds reached
     with pytest.raises(ValueError, match="other decisions"):
         summarise({"C": [run("c0", [0.5, 0.5]), run("c1", [0.5, 0.5], steps=(2000, 4000))]})
+    from agents.training.sample_efficiency import main
+
+    main(["--group", "A", str(tmp_path / "a0"), str(tmp_path / "a1"), "--reference", "base",
+          "0.55", "--out", str(tmp_path / "se.png")])
+    written = json.loads((tmp_path / "se.json").read_text())
+    assert written["references"] == {"base": 0.55}
+    assert written["groups"]["A"]["mean"] == pytest.approx([0.3, 0.7, 0.7])
+    with pytest.raises(SystemExit) as e:  # a success outside [0, 1] is a one-line error
+        main(["--group", "A", str(tmp_path / "a0"), "--reference", "base", "55",
+              "--out", str(tmp_path / "se2.png")])
+    assert e.value.code == 2

@@ -8,9 +8,11 @@ Each ``--group LABEL RUN [RUN ...]`` is one learner's seeds (``train.py --out`` 
 the same seeds and the same selection suite). Every run's ``evaluations.npz`` gives its success
 on the selection episodes at each evaluation (every ``eval_freq`` decisions); the figure shows
 each seed (thin) and the group's mean with the range over its seeds (thick, shaded), on one
-pair of axes, decisions on x. Beside the PNG, a JSON of the same numbers and, per group, the
-first evaluation whose seed mean is within 0.02 of the group's best mean (decisions to reach
-its plateau).
+pair of axes, decisions on x. Beside the PNG, a JSON of the same numbers (``groups``,
+``references``) and, per group, the first evaluation whose seed mean is within 0.02 of the
+group's best mean (decisions to reach its plateau). ``--reference LABEL SUCCESS`` draws a
+fixed policy's success on the same selection episodes as a dashed line (a residual's base is
+where its learner starts).
 """
 
 from __future__ import annotations
@@ -63,8 +65,11 @@ def summarise(groups: dict[str, list[pathlib.Path]]) -> dict:
     return out
 
 
-def plot(summary: dict, out: pathlib.Path) -> None:
+def plot(summary: dict, out: pathlib.Path, references: dict[str, float] | None = None) -> None:
     fig, ax = plt.subplots(figsize=(7, 4))
+    for i, (label, value) in enumerate((references or {}).items()):
+        ax.axhline(value, color="0.3", ls=("--", ":", "-.")[i % 3], lw=1.2,
+                   label=f"{label} ({value:.2f})")
     for i, (label, g) in enumerate(summary.items()):
         t = np.asarray(g["decisions"])
         for v in g["seeds"].values():
@@ -87,8 +92,19 @@ def main(argv=None) -> int:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--group", nargs="+", action="append", required=True,
                     metavar=("LABEL", "RUN"), help="a learner's label and its seeds' runs")
+    ap.add_argument("--reference", nargs=2, action="append", default=[],
+                    metavar=("LABEL", "SUCCESS"),
+                    help="a fixed policy's success on the same selection episodes (a line)")
     ap.add_argument("--out", required=True, help="the PNG to write (and .json beside it)")
     args = ap.parse_args(argv)
+    references = {}
+    for label, value in args.reference:
+        try:
+            references[label] = float(value)
+        except ValueError:
+            ap.error(f"--reference {label} {value}: the success is a number in [0, 1]")
+        if not 0.0 <= references[label] <= 1.0:
+            ap.error(f"--reference {label} {value}: the success is a number in [0, 1]")
     groups = {}
     for g in args.group:
         if len(g) < 2:
@@ -99,8 +115,9 @@ def main(argv=None) -> int:
     except ValueError as e:
         raise SystemExit(f"error: {e}") from None
     out = pathlib.Path(args.out)
-    plot(summary, out)
-    atomic_write_text(out.with_suffix(".json"), json.dumps(summary, indent=1))
+    plot(summary, out, references)
+    atomic_write_text(out.with_suffix(".json"),
+                      json.dumps(dict(groups=summary, references=references), indent=1))
     for label, g in summary.items():
         print(f"{label}: best mean {g['best_mean']:.3f}, plateau from "
               f"{g['decisions_to_plateau']} decisions ({len(g['seeds'])} seeds)")
