@@ -206,6 +206,10 @@ def main(argv=None) -> int:
     try:
         specs = expand_specs(args.policy or ["baseline"])
         names = [policy_name(s) for s in specs]  # fail fast, before any episode runs
+        for i, name in enumerate(names):
+            if name in names[:i]:
+                raise ValueError(f"--policy {specs[names.index(name)]} and {specs[i]} are both "
+                                 f"named {name}: walk them in separate runs, or rename a folder")
         sets = build_sets(args)
         if args.video:
             check_rendering()

@@ -224,17 +224,34 @@ def _train_briefly(config: pathlib.Path, out: pathlib.Path, steps: int) -> pathl
     return out
 
 
-def test_evaluate_gives_a_model_the_observation_it_was_trained_with(tiny_config, tmp_path):
+def test_evaluate_gives_a_model_the_observation_it_was_trained_with(tiny_config, tmp_path,
+                                                                    capsys):
+    """A run folder and each of its checkpoints load with the run's observation settings and
+    their own statistics; two policies of one name are refused before anything is walked."""
     raw = yaml.safe_load(tiny_config.read_text())
     raw["BipedSlope-v0"]["env_kwargs"]["controller_obs"] = True
+    raw["BipedSlope-v0"]["checkpoint_freq"] = 32
     cfg = tmp_path / "obs.yml"
     cfg.write_text(yaml.safe_dump(raw))
     out = _train_briefly(cfg, tmp_path / "run", 64)
     policy = load_policy(str(out))
     assert policy.env_kwargs == {"controller_obs": True}
     assert policy.model.observation_space.shape == (42,)
+    checkpoint = load_policy(str(out / "checkpoints" / "model_32_steps.zip"))
+    assert checkpoint.env_kwargs == {"controller_obs": True}
+    assert checkpoint.name == "ppo:run/model_32_steps"
+    if policy.vecnormalize is not None:  # the checkpoint's own statistics, not none
+        assert checkpoint.vecnormalize is not None
     assert evaluate.main(["--policy", str(out), "--slope-set", "paper", "--exact", "--out",
                           str(tmp_path / "res"), "--no-plots"]) == 0
+    capsys.readouterr()
+    twin = tmp_path / "elsewhere" / "run"
+    twin.parent.mkdir()
+    twin.symlink_to(out, target_is_directory=True)
+    assert evaluate.main(["--policy", str(out), "--policy", str(twin), "--out",
+                          str(tmp_path / "res2"), "--no-plots"]) == 2
+    assert "are both named ppo:run/best_model" in capsys.readouterr().err
+    assert not (tmp_path / "res2").exists()
 
 
 def test_a_recurrent_policy_keeps_its_memory_through_an_episode(tmp_path):

@@ -15,6 +15,7 @@ from __future__ import annotations
 import json
 import pathlib
 import pickle
+import re
 import zipfile
 
 import numpy as np
@@ -43,9 +44,21 @@ def _sb3_paths(path: pathlib.Path) -> tuple[pathlib.Path, pathlib.Path | None]:
         raise PolicyError(f"{path}: no best_model.zip or model.zip in this folder")
     if not path.exists():
         raise PolicyError(f"{path}: no such file or folder")
-    stem = "best_vecnormalize.pkl" if path.name.startswith("best") else "vecnormalize.pkl"
+    checkpoint = re.fullmatch(r"(.+)_(\d+)_steps\.zip", path.name)
+    if checkpoint:  # CheckpointCallback's names: model_N_steps.zip, model_vecnormalize_N_steps.pkl
+        stem = f"{checkpoint[1]}_vecnormalize_{checkpoint[2]}_steps.pkl"
+    else:
+        stem = "best_vecnormalize.pkl" if path.name.startswith("best") else "vecnormalize.pkl"
     s = path.with_name(stem)
     return path, s if s.exists() else None
+
+
+def _run_folder(model_path: pathlib.Path) -> pathlib.Path:
+    """The train.py run a model belongs to: its folder, or its checkpoints' parent."""
+    parent = model_path.parent
+    if parent.name == "checkpoints" and (parent.parent / "config.yml").exists():
+        return parent.parent
+    return parent
 
 
 def _run_config(folder: pathlib.Path) -> dict:
@@ -89,7 +102,8 @@ class SB3Policy:
         from biped_slope_env.observation import observation_size
 
         model_path, stats_path = _sb3_paths(pathlib.Path(path))
-        env_kwargs = (_run_config(model_path.parent).get("env_kwargs") or {})
+        run = _run_folder(model_path)
+        env_kwargs = (_run_config(run).get("env_kwargs") or {})
         self.env_kwargs = {k: env_kwargs[k] for k in POLICY_ENV_KWARGS if k in env_kwargs}
         n_obs = observation_size(bool(self.env_kwargs.get("controller_obs")),
                                  bool(self.env_kwargs.get("step_obs")))
@@ -118,9 +132,9 @@ class SB3Policy:
             if mean.shape != (n_obs,):
                 raise PolicyError(f"{stats_path}: statistics for observations of shape "
                                   f"{mean.shape}, BipedSlope-v0 gives ({n_obs},)")
-        self.name = f"ppo:{model_path.parent.name}/{model_path.stem}"
+        self.name = f"ppo:{run.name}/{model_path.stem}"
         self.base = None  # a residual run's base gains (train.py's action_offset)
-        off = model_path.parent / OFFSET_FILE
+        off = run / OFFSET_FILE
         if off.exists():
             from .gains import load_gains
 
