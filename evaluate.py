@@ -26,7 +26,8 @@ Written to --out (each file atomically): results.json, results.csv and results.m
 rates with intervals, the other metrics with theirs, paired comparisons against the first
 policy, per-cell tables on the stratified suites), episodes.json (every episode), manifest.json
 (command, versions, commit, date), plots (not with --no-plots) and episode.mp4 (--video).
-Ctrl-C stops the workers, keeps the finished episodes in episodes.partial.json, exits 130.
+Progress: a bar on a terminal; in a log file, a line a minute on stderr. Ctrl-C stops the
+workers, keeps the finished episodes in episodes.partial.json, exits 130.
 """
 
 from __future__ import annotations
@@ -236,7 +237,7 @@ def main(argv=None) -> int:
             print(f"error: --address {args.address}: no Ray cluster there "
                   f"({str(e).splitlines()[0] if str(e) else type(e).__name__})", file=sys.stderr)
             return 2
-    with tqdm(total=len(work), desc="episodes", disable=None) as bar, interrupts_raise():
+    with _progress(len(work), tqdm) as bar, interrupts_raise():
         try:
             records = map_jobs(run_job, work, args.workers, progress=bar.update,
                                address=args.address)
@@ -275,6 +276,40 @@ def main(argv=None) -> int:
                             cluster=cluster) + written
     console.print("wrote " + ", ".join(escape(str(p)) for p in written))
     return 0
+
+
+class _LineProgress:
+    """Progress for a log file (no terminal): a line on stderr every ``every_s`` seconds."""
+
+    def __init__(self, total: int, every_s: float = 60.0) -> None:
+        import time
+
+        self.total, self.every_s, self.done, self._clock = total, every_s, 0, time.monotonic
+        self.start = self.last = self._clock()
+
+    def update(self, n: int = 1) -> None:
+        self.done += n
+        now = self._clock()
+        if now - self.last >= self.every_s and self.done < self.total:
+            self.last, elapsed = now, now - self.start
+            left = elapsed / self.done * (self.total - self.done)
+            print(f"episodes {self.done:,}/{self.total:,} ({100 * self.done / self.total:.0f}%), "
+                  f"{elapsed / 60:.1f} min, about {left / 60:.0f} min left", file=sys.stderr,
+                  flush=True)
+
+    def close(self) -> None:
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        pass
+
+
+def _progress(total: int, tqdm):
+    """A bar on a terminal, a line a minute in a log file."""
+    return tqdm(total=total, desc="episodes") if sys.stderr.isatty() else _LineProgress(total)
 
 
 def _save_partial(out: pathlib.Path, jobs, names, specs, done: dict) -> str:

@@ -274,10 +274,9 @@ def _train(args, argv, run: dict) -> int:
     torch.set_num_threads(args.torch_threads)
     compile_notice()
     if run["base_path"] is not None:
-        data = json.loads(pathlib.Path(run["base_path"]).read_text())
-        keep = {k: data[k] for k in ("action", "inputs", "grid", "actions") if k in data}
-        atomic_write_text(out / OFFSET_FILE, json.dumps(
-            {**keep, "source": str(run["base_path"])}, indent=2))
+        data = json.loads(pathlib.Path(run["base_path"]).read_text())  # all of it: a schedule
+        atomic_write_text(out / OFFSET_FILE, json.dumps(  # needs its load estimator as well
+            {**data, "source": str(run["base_path"])}, indent=2))
     venv = make_vec_env(cfg["env_kwargs"], n_envs, args.seed, env_wrapper=cfg["env_wrapper"],
                         base_path=run["base_path"], learning_wrapper=cfg["learning_wrapper"])
     eval_env = make_vec_env(run["eval_kwargs"], 1, args.seed + 10_000, suite=run["eval_suite"],

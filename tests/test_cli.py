@@ -282,3 +282,13 @@ def test_heldout_is_walked_only_by_final_policies(tmp_path, capsys):
     assert "heldout is walked once, by final policies: pass --final" in capsys.readouterr().err
     assert not (tmp_path / "r").exists()
     assert evaluate.parse_args(["--slope-set", "heldout", "--final"]).final
+
+
+def test_evaluate_in_a_log_file_says_how_far_it_is(capsys):
+    """Without a terminal the bar would be silent for the whole walk: a line instead."""
+    bar = evaluate._LineProgress(4, every_s=0.0)
+    for _ in range(4):
+        bar.update()
+    lines = capsys.readouterr().err.splitlines()
+    assert lines[0].startswith("episodes 1/4 (25%)") and "min left" in lines[0]
+    assert len(lines) == 3  # none once the walk is done: the results say that

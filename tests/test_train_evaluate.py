@@ -5,6 +5,7 @@ import pathlib
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 import yaml
 
@@ -252,6 +253,25 @@ def test_evaluate_gives_a_model_the_observation_it_was_trained_with(tiny_config,
                           str(tmp_path / "res2"), "--no-plots"]) == 2
     assert "are both named ppo:run/best_model" in capsys.readouterr().err
     assert not (tmp_path / "res2").exists()
+
+
+def test_a_run_on_a_schedule_base_walks_with_that_base(tmp_path):
+    """A residual on the contextual schedule (three inputs, one of them the load estimate)
+    keeps the whole schedule beside its model, so evaluate.py adds the same base gains that
+    training added."""
+    raw = {"base": str(ROOT / "agents" / "configs" / "ppo_context.yml"), "BipedSlope-v0": {
+        "n_steps": 32, "batch_size": 16, "n_epochs": 1}}
+    cfg = tmp_path / "context.yml"
+    cfg.write_text(yaml.safe_dump(raw))
+    out = _train_briefly(cfg, tmp_path / "run", 32)
+    policy = load_policy(str(out))
+    source = load_policy(f"schedule:{ROOT / 'models' / 'contenders' / 'context.json'}")
+    assert policy.base.inputs == source.inputs == ["step_period_s", "load_estimate_kg",
+                                                   "slope_estimate_deg"]
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        obs = rng.uniform(0.0, 1.0, size=policy.model.observation_space.shape).astype(np.float32)
+        assert np.array_equal(policy.base.predict(obs)[0], source.predict(obs)[0])
 
 
 def test_a_recurrent_policy_keeps_its_memory_through_an_episode(tmp_path):
