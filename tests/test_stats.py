@@ -155,14 +155,15 @@ def test_goal_check_on_a_known_case():
     pol = [1] * 20 + [1] * 5 + [0] * 15 + [1] * 18 + [0] * 2
     runs = {"P": pol, "C": [0] * 20 + [1] * 20 + [0] * 20,
             "baseline": [1, 0] * 10 + [1] * 20 + [0] * 20,
-            "ppo:other": [0] * 60, "seed/a": pol, "seed/b": [1] * 20 + [1] * 20 + [0] * 20}
+            "ppo:other": [0] * 60, "sac:other": [0] * 60, "seed/a": pol,
+            "seed/b": [1] * 20 + [1] * 20 + [0] * 20}
     orc = [1] * 40 + [1] * 4 + [0] * 16
     eps = [dict(policy=n, cell=c, seed=i, success=bool(v)) for n, vals in runs.items()
            for i, (c, v) in enumerate(zip(cells, vals, strict=True))]
     recs = [dict(cell=c, seed=i, oracle=bool(o)) for i, (c, o) in enumerate(zip(cells, orc,
                                                                                 strict=True))]
     r = check(eps, "P", {"records": recs}, seeds=("seed/",))
-    assert set(r["contenders"]) == {"C", "baseline"}  # learned runs and seeds are not
+    assert set(r["contenders"]) == {"C", "baseline"}  # learned runs (PPO, SAC), seeds are not
     a = r["a"]
     assert a["C"]["diff"] == pytest.approx((20 - 15 + 18) / 60)
     assert a["baseline"]["diff"] == pytest.approx((10 - 15 + 18) / 60)

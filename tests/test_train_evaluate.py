@@ -342,6 +342,27 @@ def test_resume_keeps_the_earlier_evaluations_and_best_score(tiny_config, tmp_pa
     assert "--resume" in cfg["command"] and len(cfg["earlier_commands"]) == 1
 
 
+def test_an_off_policy_run_resumes_with_its_replay_buffer_and_walks_under_its_name(tmp_path):
+    """SAC (sac_residual.yml's learner) stopped and resumed: the replay buffer comes back with
+    every decision of the first part, the run continues to the total, and evaluate.py names
+    its models as SAC's, so that goals and tables do not take it for a PPO run."""
+    from stable_baselines3 import SAC
+
+    raw = {"base": str(ROOT / "agents" / "configs" / "sac_residual.yml"), "BipedSlope-v0": {
+        "batch_size": 16, "learning_starts": 16, "policy_kwargs": "dict(net_arch=[16, 16])"}}
+    cfg = tmp_path / "sac.yml"
+    cfg.write_text(yaml.safe_dump(raw))
+    out = tmp_path / "run"
+    common = ["--n-envs", "1", "--seed", "0", "--out", str(out), "--config", str(cfg),
+              "--eval-freq", "24", "--eval-episodes", "1", "--no-progress"]
+    assert train.main(["--timesteps", "24", *common]) == 0
+    assert train.main(["--timesteps", "40", "--resume", *common]) == 0
+    model = SAC.load(out / "model.zip", device="cpu")
+    model.load_replay_buffer(out / "model_replay_buffer.pkl")
+    assert model.num_timesteps == 40 and model.replay_buffer.size() == 40
+    assert load_policy(str(out)).name == "sac:run/best_model"
+
+
 def test_a_warm_start_begins_from_the_earlier_runs_weights_with_its_own_config(
         tiny_run, tiny_config, tmp_path, capsys):
     """``--init-from``: the new run's policy is the earlier run's best model (with a learning

@@ -46,6 +46,7 @@ SLOW_LOADED_DOWN = "down|T2.3-3.0|2.5-5kg"
 BASELINE = "baseline"  # the hand-tuned gains' name in the episodes files
 MIN_SEEDS = 5
 ALPHA = 0.05
+LEARNED = ("ppo:", "sac:", "tqc:")  # how evaluate.py names an SB3 run's models
 
 
 def scores(episodes: list[dict], name: str) -> tuple[np.ndarray, np.ndarray, list]:
@@ -83,7 +84,8 @@ def oracle_records(oracle: dict) -> list[dict]:
 
 
 def check(episodes: list[dict], policy: str, oracle: dict | None = None,
-          learned: str = "ppo:", seeds: tuple[str, ...] = (), drop: float = 0.2) -> dict:
+          learned: str | tuple[str, ...] = LEARNED, seeds: tuple[str, ...] = (),
+          drop: float = 0.2) -> dict:
     """The goals (a)-(d) for ``policy`` on ``episodes`` (one suite's)."""
     from biped_slope_env.benchmark.stats import (
         detectable_difference,
@@ -94,7 +96,8 @@ def check(episodes: list[dict], policy: str, oracle: dict | None = None,
 
     a, cells, keys = scores(episodes, policy)
     names = list(dict.fromkeys(e["policy"] for e in episodes))
-    contenders = [n for n in names if n != policy and learned not in n
+    markers = (learned,) if isinstance(learned, str) else tuple(learned)
+    contenders = [n for n in names if n != policy and not any(m in n for m in markers)
                   and not any(s in n for s in seeds)]
     if not contenders:
         raise ValueError("no contender in the episodes")
@@ -238,8 +241,9 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", action="append", default=[], metavar="TEXT",
                     help="the training seeds for (d): policies whose names contain this "
                          "(repeatable)")
-    ap.add_argument("--learned", default="ppo:",
-                    help="names containing this are other learned runs, not contenders")
+    ap.add_argument("--learned", action="append", default=None, metavar="TEXT",
+                    help="names containing this are other learned runs, not contenders "
+                         f"(repeatable; default: {', '.join(LEARNED)}, as SB3 runs are named)")
     ap.add_argument("--drop", type=float, default=0.2,
                     help="the drop in success whose power (b) states (default: 0.2)")
     ap.add_argument("--out", default=None, help="Markdown to write (and .json beside it)")
@@ -265,7 +269,8 @@ def main(argv=None) -> int:
             raise SystemExit(f"error: the oracle in {args.oracle} walked "
                              f"{oracle.get('suite', 'dev')}, not {args.suite}")
     try:
-        r = check(episodes, args.policy, oracle, args.learned, tuple(args.seeds), args.drop)
+        r = check(episodes, args.policy, oracle, tuple(args.learned or LEARNED),
+                  tuple(args.seeds), args.drop)
     except ValueError as e:
         raise SystemExit(f"error: {e}") from None
     r["suite"] = args.suite

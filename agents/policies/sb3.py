@@ -132,7 +132,8 @@ class SB3Policy:
             if mean.shape != (n_obs,):
                 raise PolicyError(f"{stats_path}: statistics for observations of shape "
                                   f"{mean.shape}, BipedSlope-v0 gives ({n_obs},)")
-        self.name = f"ppo:{run.name}/{model_path.stem}"
+        algo = type(self.model).__name__.lower().removeprefix("recurrent")  # ppo, sac, tqc
+        self.name = f"{algo}:{run.name}/{model_path.stem}"
         self.base = None  # a residual run's base gains (train.py's action_offset)
         off = run / OFFSET_FILE
         if off.exists():

@@ -79,7 +79,8 @@ def plot(summary: dict, out: pathlib.Path, references: dict[str, float] | None =
                 label=f"{label} ({len(g['seeds'])} seeds; best mean {g['best_mean']:.2f})")
     ax.set_xlabel("decisions (gait steps) of training")
     ax.set_ylabel("success on the selection episodes of val")
-    ax.set_ylim(-0.02, 1.02)
+    lowest = min([min(g["low"]) for g in summary.values()] + list((references or {}).values()))
+    ax.set_ylim(max(0.0, np.floor(10 * lowest - 1) / 10) - 0.02, 1.02)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="lower right")
     ax.set_title("Sample efficiency: each seed thin, the mean and range over seeds thick")
@@ -119,8 +120,10 @@ def main(argv=None) -> int:
     atomic_write_text(out.with_suffix(".json"),
                       json.dumps(dict(groups=summary, references=references), indent=1))
     for label, g in summary.items():
-        print(f"{label}: best mean {g['best_mean']:.3f}, plateau from "
-              f"{g['decisions_to_plateau']} decisions ({len(g['seeds'])} seeds)")
+        where = (f"plateau from {g['decisions_to_plateau']} decisions"
+                 if g["decisions_to_plateau"] < g["decisions"][-1]
+                 else "best at the last evaluation (no plateau yet)")
+        print(f"{label}: best mean {g['best_mean']:.3f}, {where} ({len(g['seeds'])} seeds)")
     print(f"wrote {out}")
     return 0
 
