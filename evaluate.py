@@ -58,7 +58,13 @@ from biped_slope_env.benchmark.suites import (
 from biped_slope_env.env import CONDITIONS, check_condition
 from biped_slope_env.fileio import atomic_path
 from biped_slope_env.terrain import parse_terrain
-from biped_slope_env.workers import Interrupted, interrupts_raise, map_jobs, ray_cluster
+from biped_slope_env.workers import (
+    Interrupted,
+    interrupts_raise,
+    map_jobs,
+    progress_bar,
+    ray_cluster,
+)
 
 DEFAULT_STEPS = 10  # the env's course_steps
 
@@ -198,7 +204,6 @@ def main(argv=None) -> int:
     args = parse_args(argv)
     from rich.console import Console
     from rich.markup import escape
-    from tqdm import tqdm
 
     from biped_slope_env.controller import compile_notice
 
@@ -237,7 +242,7 @@ def main(argv=None) -> int:
             print(f"error: --address {args.address}: no Ray cluster there "
                   f"({str(e).splitlines()[0] if str(e) else type(e).__name__})", file=sys.stderr)
             return 2
-    with _progress(len(work), tqdm) as bar, interrupts_raise():
+    with progress_bar(len(work), "episodes") as bar, interrupts_raise():
         try:
             records = map_jobs(run_job, work, args.workers, progress=bar.update,
                                address=args.address)
@@ -276,40 +281,6 @@ def main(argv=None) -> int:
                             cluster=cluster) + written
     console.print("wrote " + ", ".join(escape(str(p)) for p in written))
     return 0
-
-
-class _LineProgress:
-    """Progress for a log file (no terminal): a line on stderr every ``every_s`` seconds."""
-
-    def __init__(self, total: int, every_s: float = 60.0) -> None:
-        import time
-
-        self.total, self.every_s, self.done, self._clock = total, every_s, 0, time.monotonic
-        self.start = self.last = self._clock()
-
-    def update(self, n: int = 1) -> None:
-        self.done += n
-        now = self._clock()
-        if now - self.last >= self.every_s and self.done < self.total:
-            self.last, elapsed = now, now - self.start
-            left = elapsed / self.done * (self.total - self.done)
-            print(f"episodes {self.done:,}/{self.total:,} ({100 * self.done / self.total:.0f}%), "
-                  f"{elapsed / 60:.1f} min, about {left / 60:.0f} min left", file=sys.stderr,
-                  flush=True)
-
-    def close(self) -> None:
-        pass
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc) -> None:
-        pass
-
-
-def _progress(total: int, tqdm):
-    """A bar on a terminal, a line a minute in a log file."""
-    return tqdm(total=total, desc="episodes") if sys.stderr.isatty() else _LineProgress(total)
 
 
 def _save_partial(out: pathlib.Path, jobs, names, specs, done: dict) -> str:

@@ -20,9 +20,11 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import signal
+import sys
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
 __all__ = ["START_METHOD", "process_pool", "map_jobs", "Interrupted", "ray_cluster",
+           "progress_bar", "LineProgress",
            "RAY_EXCLUDES", "interrupts_raise"]
 
 START_METHOD = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
@@ -159,3 +161,43 @@ def map_jobs(fn, jobs: list, workers: int = 1, progress=None, address: str | Non
     except KeyboardInterrupt:
         raise Interrupted(done, len(jobs)) from None
     return [done[i] for i in range(len(jobs))]
+
+
+class LineProgress:
+    """Progress for a log file (no terminal): a line on stderr every ``every_s`` seconds."""
+
+    def __init__(self, total: int, desc: str = "jobs", every_s: float = 60.0) -> None:
+        import time
+
+        self.total, self.desc, self.every_s, self.done = total, desc, every_s, 0
+        self._clock = time.monotonic
+        self.start = self.last = self._clock()
+
+    def update(self, n: int = 1) -> None:
+        self.done += n
+        now = self._clock()
+        if now - self.last >= self.every_s and self.done < self.total:
+            self.last, elapsed = now, now - self.start
+            left = elapsed / self.done * (self.total - self.done)
+            share = 100 * self.done / self.total
+            print(f"{self.desc} {self.done:,}/{self.total:,} ({share:.0f}%), "
+                  f"{elapsed / 60:.1f} min, about {left / 60:.0f} min left", file=sys.stderr,
+                  flush=True)
+
+    def close(self) -> None:
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        pass
+
+
+def progress_bar(total: int, desc: str):
+    """A tqdm bar on a terminal; in a log file (where tqdm would stay silent), a line a minute."""
+    if sys.stderr.isatty():
+        from tqdm import tqdm
+
+        return tqdm(total=total, desc=desc)
+    return LineProgress(total, desc)

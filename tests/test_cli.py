@@ -286,7 +286,9 @@ def test_heldout_is_walked_only_by_final_policies(tmp_path, capsys):
 
 def test_evaluate_in_a_log_file_says_how_far_it_is(capsys):
     """Without a terminal the bar would be silent for the whole walk: a line instead."""
-    bar = evaluate._LineProgress(4, every_s=0.0)
+    from biped_slope_env.workers import LineProgress
+
+    bar = LineProgress(4, "episodes", every_s=0.0)
     for _ in range(4):
         bar.update()
     lines = capsys.readouterr().err.splitlines()

@@ -241,8 +241,8 @@ def test_evaluate_gives_a_model_the_observation_it_was_trained_with(tiny_config,
     checkpoint = load_policy(str(out / "checkpoints" / "model_32_steps.zip"))
     assert checkpoint.env_kwargs == {"controller_obs": True}
     assert checkpoint.name == "ppo:run/model_32_steps"
-    if policy.vecnormalize is not None:  # the checkpoint's own statistics, not none
-        assert checkpoint.vecnormalize is not None
+    assert policy.vecnormalize is not None  # ppo.yml normalizes observations
+    assert checkpoint.vecnormalize is not None  # and the checkpoint has its own statistics
     assert evaluate.main(["--policy", str(out), "--slope-set", "paper", "--exact", "--out",
                           str(tmp_path / "res"), "--no-plots"]) == 0
     capsys.readouterr()

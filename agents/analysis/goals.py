@@ -84,7 +84,7 @@ def oracle_records(oracle: dict) -> list[dict]:
 
 
 def check(episodes: list[dict], policy: str, oracle: dict | None = None,
-          learned: str | tuple[str, ...] = LEARNED, seeds: tuple[str, ...] = (),
+          learned: tuple[str, ...] = LEARNED, seeds: tuple[str, ...] = (),
           drop: float = 0.2) -> dict:
     """The goals (a)-(d) for ``policy`` on ``episodes`` (one suite's)."""
     from biped_slope_env.benchmark.stats import (
@@ -96,8 +96,7 @@ def check(episodes: list[dict], policy: str, oracle: dict | None = None,
 
     a, cells, keys = scores(episodes, policy)
     names = list(dict.fromkeys(e["policy"] for e in episodes))
-    markers = (learned,) if isinstance(learned, str) else tuple(learned)
-    contenders = [n for n in names if n != policy and not any(m in n for m in markers)
+    contenders = [n for n in names if n != policy and not any(m in n for m in learned)
                   and not any(s in n for s in seeds)]
     if not contenders:
         raise ValueError("no contender in the episodes")

@@ -44,7 +44,7 @@ import numpy as np
 
 from agents.search import cmaes
 from biped_slope_env.fileio import atomic_path, atomic_write_text
-from biped_slope_env.workers import map_jobs
+from biped_slope_env.workers import map_jobs, progress_bar
 
 SELECT_GENERATION = 1_000_000  # the selection draws' stream: no search reaches this generation
 
@@ -98,9 +98,7 @@ def walk(suite: str, picks: dict, single, args, outdir: pathlib.Path) -> dict:
         specs = [s for s in specs if s.cell in picks]
     jobs = [("constant", picks[s.cell]["action"], None, s) for s in specs] + \
         [("constant", list(single), None, s) for s in specs]
-    from tqdm import tqdm
-
-    with tqdm(total=len(jobs), desc=f"picks on {suite}", disable=None) as bar:
+    with progress_bar(len(jobs), f"picks on {suite}") as bar:
         res = np.array(map_jobs(cmaes._episode, jobs, args.workers, progress=bar.update,
                                 address=args.address), dtype=float)
     n = len(specs)
