@@ -344,8 +344,9 @@ def test_resume_keeps_the_earlier_evaluations_and_best_score(tiny_config, tmp_pa
 
 def test_an_off_policy_run_resumes_with_its_replay_buffer_and_walks_under_its_name(tmp_path):
     """SAC (sac_residual.yml's learner) stopped and resumed: the replay buffer comes back with
-    every decision of the first part, the run continues to the total, and evaluate.py names
-    its models as SAC's, so that goals and tables do not take it for a PPO run."""
+    every decision of the first part, the run continues to the total, evaluations fall at
+    multiples of the frequency on both sides of the resume, and evaluate.py names its models
+    as SAC's, so that goals and tables do not take it for a PPO run."""
     from stable_baselines3 import SAC
 
     raw = {"base": str(ROOT / "agents" / "configs" / "sac_residual.yml"), "BipedSlope-v0": {
@@ -354,9 +355,11 @@ def test_an_off_policy_run_resumes_with_its_replay_buffer_and_walks_under_its_na
     cfg.write_text(yaml.safe_dump(raw))
     out = tmp_path / "run"
     common = ["--n-envs", "1", "--seed", "0", "--out", str(out), "--config", str(cfg),
-              "--eval-freq", "24", "--eval-episodes", "1", "--no-progress"]
+              "--eval-freq", "16", "--eval-episodes", "1", "--no-progress"]
     assert train.main(["--timesteps", "24", *common]) == 0
     assert train.main(["--timesteps", "40", "--resume", *common]) == 0
+    with np.load(out / "evaluations.npz") as d:
+        assert d["timesteps"].tolist() == [16, 32]
     model = SAC.load(out / "model.zip", device="cpu")
     model.load_replay_buffer(out / "model_replay_buffer.pkl")
     assert model.num_timesteps == 40 and model.replay_buffer.size() == 40

@@ -7,6 +7,11 @@
 - ``time_shares_callback``: wall time in the environments, the evaluations and the learner's
   own updates;
 - ``progress_log_callback``: a line every so often where no progress bar is drawn.
+
+Checkpoints and evaluations fall at multiples of their frequency in decisions, a resumed run's
+too: SB3 counts a callback's calls from when it was made, so a run resumed at 13,340 decisions
+would evaluate at 16,340; ``_calls_since_the_runs_start`` counts them from the run's first
+decision instead.
 """
 
 from __future__ import annotations
@@ -21,12 +26,21 @@ __all__ = ["atomic_checkpoint_callback", "success_first_eval_callback", "time_sh
            "progress_log_callback"]
 
 
+def _calls_since_the_runs_start(callback) -> None:
+    """Set ``callback.n_calls`` to the calls a callback made at decision 0 would have seen by
+    now (one per step of all ``n_envs`` envs), so that ``n_calls % freq`` counts decisions."""
+    callback.n_calls = callback.model.num_timesteps // callback.training_env.num_envs
+
+
 def atomic_checkpoint_callback(*args, **kwargs):
     """SB3's CheckpointCallback, writing each checkpoint (model, statistics and an off-policy
     learner's replay buffer) atomically."""
     from stable_baselines3.common.callbacks import CheckpointCallback
 
     class AtomicCheckpointCallback(CheckpointCallback):
+        def _on_training_start(self) -> None:
+            _calls_since_the_runs_start(self)
+
         def _on_step(self) -> bool:
             if self.n_calls % self.save_freq == 0:
                 path = self._checkpoint_path(extension="zip")
@@ -55,6 +69,9 @@ def success_first_eval_callback(eval_env, n_eval_episodes: int, eval_freq: int, 
                              log_path=log_path, best_model_save_path=None, deterministic=True)
             self.best_key = (-np.inf, -np.inf)
             self.eval_s = 0.0  # wall time spent in evaluations [s]
+
+        def _on_training_start(self) -> None:
+            _calls_since_the_runs_start(self)
 
         def selection_keys(self) -> list[tuple[float, float]]:
             succ = self.evaluations_successes or [[0.0]] * len(self.evaluations_results)
