@@ -18,7 +18,8 @@ nuisances (slope start +-2 cm, angle +-0.5 deg, friction 0.8-1.2; --exact walks 
 given), a custom ground "x_start:angle_deg,...", or a fixed stratified suite (val, val_changing,
 dev, heldout: defined by their own seeds; --episodes, --seed, --exact and --steps do not apply
 to them; heldout walks every episode as its nuisance variants, scored together, and only
-with --final).
+with --final, once per policy: the held-out ledger, docs/data/heldout_walks.json, records each
+walk and refuses a policy that has one).
 --condition NAME=VALUE fixes a task condition for every episode. docs/benchmark.md describes
 the suites and the statistics.
 
@@ -38,7 +39,7 @@ import sys
 
 import numpy as np
 
-from agents.policies import PolicyError, expand_specs, policy_name, run_job
+from agents.policies import PolicyError, expand_specs, policy_fingerprint, policy_name, run_job
 from biped_slope_env.benchmark import (
     EpisodeSpec,
     add_paired,
@@ -48,6 +49,8 @@ from biped_slope_env.benchmark import (
     suite,
     write_results,
 )
+from biped_slope_env.benchmark.ledger import earlier_walk, read_ledger, record_walks
+from biped_slope_env.benchmark.report import git_commit
 from biped_slope_env.benchmark.suites import (
     STRATIFIED,
     course_reach_m,
@@ -67,6 +70,8 @@ from biped_slope_env.workers import (
 )
 
 DEFAULT_STEPS = 10  # the env's course_steps
+# every policy's walk of heldout (biped_slope_env.benchmark.ledger)
+LEDGER = pathlib.Path(__file__).resolve().parent / "docs" / "data" / "heldout_walks.json"
 
 
 def parse_args(argv=None):
@@ -108,7 +113,11 @@ def parse_args(argv=None):
     ap.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     ap.add_argument("--final", action="store_true",
                     help="the policies are final: needed to walk heldout, which is walked once "
-                         "per shipped policy (recorded in manifest.json)")
+                         "per shipped policy (recorded in manifest.json and the ledger)")
+    ap.add_argument("--ledger", default=str(LEDGER), metavar="PATH",
+                    help="the held-out ledger: every policy's walk of heldout, by a fingerprint "
+                         "of its files; a policy with a complete walk there is refused "
+                         "(default: %(default)s)")
     args = ap.parse_args(argv)
     if "heldout" in (args.slope_set or []) and not args.final:
         ap.error("heldout is walked once, by final policies: pass --final (develop on val or "
@@ -217,6 +226,11 @@ def main(argv=None) -> int:
                 raise ValueError(f"--policy {specs[names.index(name)]} and {specs[i]} are both "
                                  f"named {name}: walk them in separate runs, or rename a folder")
         sets = build_sets(args)
+        heldout = []  # (spec, name, fingerprint) of each policy, when heldout is walked
+        if "heldout" in dict(sets):
+            heldout = [(spec, name, policy_fingerprint(spec))
+                       for spec, name in zip(specs, names, strict=True)]
+        check_ledger(args.ledger, heldout)
         if args.video:
             check_rendering()
     except (PolicyError, ValueError, RuntimeError) as e:
@@ -250,6 +264,10 @@ def main(argv=None) -> int:
             bar.close()
             print(f"interrupted: {_save_partial(out, jobs, names, specs, e.done)}",
                   file=sys.stderr)
+            if heldout:
+                done = [(jobs[i], rec) for i, rec in e.done.items()]
+                record_walks(args.ledger, _walks(heldout, done), commit=git_commit(),
+                             out=str(out), status="interrupted")
             return 130
     out.mkdir(parents=True, exist_ok=True)
     written, rows, per_episode, recorded = [], [], [], {}
@@ -279,8 +297,36 @@ def main(argv=None) -> int:
     argv_used = ["evaluate.py", *(sys.argv[1:] if argv is None else argv)]
     written = write_results(out, rows, per_episode, argv_used, args.seed, written,
                             cluster=cluster) + written
+    if heldout:
+        record_walks(args.ledger, _walks(heldout, list(zip(jobs, records, strict=True))),
+                     commit=git_commit(), out=str(out), status="complete")
+        written.append(pathlib.Path(args.ledger))
     console.print("wrote " + ", ".join(escape(str(p)) for p in written))
     return 0
+
+
+def check_ledger(ledger: str, heldout: list[tuple[str, str, str]]) -> None:
+    """Refuse, in one line, a policy of ``heldout`` ((spec, name, fingerprint) each) whose
+    fingerprint has a complete walk of heldout in the ledger."""
+    walks = read_ledger(ledger) if heldout else []
+    for spec, name, fingerprint in heldout:
+        walk = earlier_walk(walks, fingerprint)
+        if walk is not None:
+            raise ValueError(f"--policy {spec} ({name}) walked heldout on {walk['date']} at "
+                             f"commit {walk['commit']} as {walk['policy']} (results in "
+                             f"{walk['out']}, recorded in {ledger}): heldout is walked once "
+                             "per policy")
+
+
+def _walks(heldout, done) -> list[dict]:
+    """The ledger's entries of a walk: per policy its heldout episodes run and walked, from
+    ``done``, a list of ((spec, set, index, episode), record)."""
+    out = []
+    for spec, name, fingerprint in heldout:
+        recs = [rec for (p, s, _, _), rec in done if p == spec and s == "heldout"]
+        out.append({"policy": name, "spec": spec, "fingerprint": fingerprint,
+                    "episodes": len(recs), "successes": int(sum(r["success"] for r in recs))})
+    return out
 
 
 def _save_partial(out: pathlib.Path, jobs, names, specs, done: dict) -> str:

@@ -284,6 +284,48 @@ def test_heldout_is_walked_only_by_final_policies(tmp_path, capsys):
     assert evaluate.parse_args(["--slope-set", "heldout", "--final"]).final
 
 
+def test_each_policy_walks_heldout_once_by_the_fingerprint_of_its_files(tmp_path, monkeypatch,
+                                                                         capsys):
+    """A complete walk goes into the ledger; the same policy again, even as a copy under
+    another name, is refused in one line before any episode runs; a changed one is another
+    policy. The twin of heldout (the same design from other seeds) stands in for it here, so
+    that no test walks the suite itself."""
+    from agents.policies import load_policy
+    from biped_slope_env.benchmark.stratified import heldout_suite
+
+    twin = heldout_suite(seed=59_000)[:2]  # one episode as its two nuisance variants
+    real_suite = evaluate.suite
+    monkeypatch.setattr(evaluate, "suite", lambda name, *a, **k: twin if name == "heldout"
+                        else real_suite(name, *a, **k))
+    gains = tmp_path / "a.json"
+    gains.write_text(json.dumps({"action": [0.1, 0, 0, 0, 0, 0]}))
+    ledger = tmp_path / "ledger.json"
+    common = ["--slope-set", "heldout", "--final", "--no-plots", "--ledger", str(ledger)]
+    assert evaluate.main(["--policy", f"constant:{gains}", "--out", str(tmp_path / "r1"),
+                          *common]) == 0
+    (walk,) = json.loads(ledger.read_text())
+    episodes = json.loads((tmp_path / "r1" / "episodes.json").read_text())
+    assert walk["status"] == "complete" and walk["policy"] == "constant:a.json"
+    assert (walk["episodes"], walk["successes"]) == (2, sum(e["success"] for e in episodes))
+    capsys.readouterr()
+
+    copy = tmp_path / "b.json"
+    copy.write_text(gains.read_text())
+    assert evaluate.main(["--policy", "baseline", "--policy", f"constant:{copy}",
+                          "--out", str(tmp_path / "r2"), *common]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"error: --policy constant:{copy} (constant:b.json) walked heldout on")
+    assert "as constant:a.json" in err and "\n" not in err
+    assert not (tmp_path / "r2").exists() and len(json.loads(ledger.read_text())) == 1
+
+    copy.write_text(json.dumps({"action": [0.2, 0, 0, 0, 0, 0]}))
+    load_policy.cache_clear()  # a process loads each spec once; this one changed in between
+    assert evaluate.main(["--policy", f"constant:{copy}", "--out", str(tmp_path / "r3"),
+                          *common]) == 0
+    assert [w["policy"] for w in json.loads(ledger.read_text())] == ["constant:a.json",
+                                                                      "constant:b.json"]
+
+
 def test_evaluate_in_a_log_file_says_how_far_it_is(capsys):
     """Without a terminal the bar would be silent for the whole walk: a line instead."""
     from biped_slope_env.workers import LineProgress

@@ -15,6 +15,7 @@ importable module so that a worker can find it, and each worker loads each polic
 from __future__ import annotations
 
 import functools
+import hashlib
 import json
 import pathlib
 
@@ -26,8 +27,9 @@ from .gains import load_gains
 from .sb3 import PolicyError, SB3Policy
 from .schedule import SchedulePolicy
 
-__all__ = ["load_policy", "policy_name", "run_job", "PolicyError", "expand_specs",
-           "load_gains", "BaselinePolicy", "ConstantPolicy", "SchedulePolicy", "SB3Policy"]
+__all__ = ["load_policy", "policy_name", "policy_fingerprint", "run_job", "PolicyError",
+           "expand_specs", "load_gains", "BaselinePolicy", "ConstantPolicy", "SchedulePolicy",
+           "SB3Policy"]
 
 
 def expand_specs(specs: list[str]) -> list[str]:
@@ -61,6 +63,19 @@ def load_policy(spec: str):
 
 def policy_name(spec: str) -> str:
     return load_policy(spec).name
+
+
+def policy_fingerprint(spec: str) -> str:
+    """A sha256 over the contents of the files that define the policy (weights, statistics,
+    base gains; a gains file), so that the same policy under another name or path has the same
+    fingerprint and a changed one another; ``baseline`` for the hand-tuned gains."""
+    policy = load_policy(spec)
+    if not policy.files:
+        return policy.name
+    digest = hashlib.sha256()
+    for path in policy.files:
+        digest.update(hashlib.sha256(pathlib.Path(path).read_bytes()).digest())
+    return digest.hexdigest()
 
 
 def run_job(args: tuple[str, EpisodeSpec, bool, bool]) -> dict:

@@ -9,6 +9,7 @@ class BaselinePolicy:
     """Always the zero action: gains exactly as in ``params.Gains``."""
 
     name = "baseline"
+    files = ()  # defined by params.Gains alone
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         obs = np.asarray(observation)

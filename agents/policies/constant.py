@@ -21,13 +21,16 @@ class ConstantPolicy:
             raise ValueError(f"a constant policy needs 6 finite numbers, got {action!r}")
         self.action = np.clip(a, -1, 1)
         self.name = name
+        self.files = ()  # the files that define it (``load`` sets its JSON file)
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> ConstantPolicy:
         path = pathlib.Path(path)
         try:
             data = json.loads(path.read_text())
-            return cls(data["action"], name=f"constant:{path.name}")
+            policy = cls(data["action"], name=f"constant:{path.name}")
+            policy.files = (path,)
+            return policy
         except FileNotFoundError:
             raise FileNotFoundError(f"{path}: no such constant-gains file") from None
         except (json.JSONDecodeError, KeyError, TypeError) as e:

@@ -136,6 +136,9 @@ class SB3Policy:
         self.name = f"{algo}:{run.name}/{model_path.stem}"
         self.base = None  # a residual run's base gains (train.py's action_offset)
         off = run / OFFSET_FILE
+        # the files that define it: weights, observation statistics, base gains
+        self.files = tuple(p for p in (model_path, stats_path, off) if p is not None
+                           and p.exists())
         if off.exists():
             from .gains import load_gains
 

@@ -120,15 +120,18 @@ class SchedulePolicy:
                              f"{a.shape}")
         self.actions = np.clip(a, -1.0, 1.0).reshape(*shape, 6)
         self.name = name
+        self.files = ()  # the files that define it (``load`` sets its JSON file)
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> SchedulePolicy:
         path = pathlib.Path(path)
         try:
             data = json.loads(path.read_text())
-            return cls(data["inputs"], data["grid"], data["actions"],
-                       name=f"schedule:{path.stem}",
-                       load_estimator=(data.get("load_estimator") or {}).get("weights"))
+            policy = cls(data["inputs"], data["grid"], data["actions"],
+                         name=f"schedule:{path.stem}",
+                         load_estimator=(data.get("load_estimator") or {}).get("weights"))
+            policy.files = (path,)
+            return policy
         except FileNotFoundError:
             raise FileNotFoundError(f"{path}: no such schedule file") from None
         except (json.JSONDecodeError, KeyError, TypeError) as e:
