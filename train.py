@@ -274,8 +274,9 @@ def _train(args, argv, run: dict) -> int:
     torch.set_num_threads(args.torch_threads)
     compile_notice()
     if run["base_path"] is not None:
-        data = json.loads(pathlib.Path(run["base_path"]).read_text())  # all of it: a schedule
-        atomic_write_text(out / OFFSET_FILE, json.dumps(  # needs its load estimator as well
+        # the whole base file: a schedule needs its load estimator as well as its table
+        data = json.loads(pathlib.Path(run["base_path"]).read_text())
+        atomic_write_text(out / OFFSET_FILE, json.dumps(
             {**data, "source": str(run["base_path"])}, indent=2))
     venv = make_vec_env(cfg["env_kwargs"], n_envs, args.seed, env_wrapper=cfg["env_wrapper"],
                         base_path=run["base_path"], learning_wrapper=cfg["learning_wrapper"])

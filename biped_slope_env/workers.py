@@ -21,6 +21,7 @@ from __future__ import annotations
 import multiprocessing as mp
 import signal
 import sys
+import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
 __all__ = ["START_METHOD", "process_pool", "map_jobs", "Interrupted", "ray_cluster",
@@ -167,8 +168,6 @@ class LineProgress:
     """Progress for a log file (no terminal): a line on stderr every ``every_s`` seconds."""
 
     def __init__(self, total: int, desc: str = "jobs", every_s: float = 60.0) -> None:
-        import time
-
         self.total, self.desc, self.every_s, self.done = total, desc, every_s, 0
         self._clock = time.monotonic
         self.start = self.last = self._clock()
