@@ -322,13 +322,18 @@ def test_training_can_draw_the_fast_gaits_more_often_without_changing_the_defaul
     env.close()
 
 
-def test_the_shipped_policy_walks_val_as_recorded():
-    """``models/ppo``, loaded as ``evaluate.py`` loads it (its statistics, its base gains and its
-    observation settings), walks eight of ``val``'s episodes spread over it (changing courses
-    among them) exactly as its recorded outcomes say (``docs/data/outcomes.json``, the episodes the
-    docs' tables count): the shipped files are the policy the docs report."""
+@pytest.mark.parametrize("folder, recorded_as", [
+    ("models/ppo", "ppo:residual_change_s2/best_model"),
+    ("models/sac", "sac:s2/best_model"),
+])
+def test_a_shipped_policy_walks_val_as_recorded(folder, recorded_as):
+    """A shipped learned policy (``models/ppo``; ``models/sac``, a link to its seed's folder),
+    loaded as ``evaluate.py`` loads it (its statistics, its base gains and its observation
+    settings), walks eight of ``val``'s episodes spread over it (changing courses among them)
+    exactly as its recorded outcomes say (``docs/data/outcomes.json``, the episodes the docs'
+    tables count): the shipped files are the policy the docs report."""
     recorded = {r["seed"]: r for r in json.loads(open("docs/data/outcomes.json").read())
-                if r["policy"] == "ppo:residual_change_s2/best_model" and r["slope_set"] == "val"}
+                if r["policy"] == recorded_as and r["slope_set"] == "val"}
     val = stratified_suite("val")
     assert len(recorded) == len(val) == 150
     spread = train.eval_subset(val, 43)  # three of its falls, five of its walks
@@ -336,7 +341,7 @@ def test_the_shipped_policy_walks_val_as_recorded():
         [s for s in spread if s.cell in ("change", "patch") and recorded[s.seed]["success"]][:2] \
         + [s for s in spread if s.cell not in ("change", "patch")
            and recorded[s.seed]["success"]][::10][:3]
-    walked = [run_job(("models/ppo", spec, False, False)) for spec in subset]
+    walked = [run_job((folder, spec, False, False)) for spec in subset]
     assert [(w["success"], w["steps"]) for w in walked] == \
         [(recorded[s.seed]["success"], recorded[s.seed]["steps"]) for s in subset]
     assert [w["success"] for w in walked] == [False] * 3 + [True] * 5
