@@ -138,27 +138,28 @@ def map_jobs(fn, jobs: list, workers: int = 1, progress=None, address: str | Non
     as Ray tasks on the cluster at ``address``.
 
     ``progress`` (a callable taking the count of newly finished jobs) is called as they
-    finish. On Ctrl-C the workers (or tasks) are stopped and ``Interrupted`` carries what
-    finished.
+    finish. On Ctrl-C or SIGTERM the workers (or tasks) are stopped and ``Interrupted``
+    carries what finished, so a search killed mid-generation leaves no worker behind.
     """
     done: dict[int, object] = {}
     try:
-        if address is not None:
-            _ray_map(fn, jobs, address, progress, done)
-        elif workers == 1:
-            for i, job in enumerate(jobs):
-                done[i] = fn(job)
-                if progress:
-                    progress(1)
-        else:
-            with process_pool(workers) as pool:
-                pending = {pool.submit(fn, job): i for i, job in enumerate(jobs)}
-                while pending:
-                    finished, _ = wait(pending, return_when=FIRST_COMPLETED)
-                    for fut in finished:
-                        done[pending.pop(fut)] = fut.result()
+        with interrupts_raise():
+            if address is not None:
+                _ray_map(fn, jobs, address, progress, done)
+            elif workers == 1:
+                for i, job in enumerate(jobs):
+                    done[i] = fn(job)
                     if progress:
-                        progress(len(finished))
+                        progress(1)
+            else:
+                with process_pool(workers) as pool:
+                    pending = {pool.submit(fn, job): i for i, job in enumerate(jobs)}
+                    while pending:
+                        finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+                        for fut in finished:
+                            done[pending.pop(fut)] = fut.result()
+                        if progress:
+                            progress(len(finished))
     except KeyboardInterrupt:
         raise Interrupted(done, len(jobs)) from None
     return [done[i] for i in range(len(jobs))]

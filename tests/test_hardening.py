@@ -229,3 +229,43 @@ def test_a_run_stopped_before_its_first_rollout_claims_no_shares():
     some = {**none, "env_s": 9.0, "rollout_s": 9.5, "update_s": 0.5, "glue_s": 0.5,
             "wall_s": 10.0, "learner_share": 0.1}
     assert "simulation 9 s" in train._shares_text(some) and "10%" in train._shares_text(some)
+
+
+def _descendants(pid: int) -> set[int]:
+    """Every process below ``pid`` (Linux ``/proc/<pid>/task/*/children``)."""
+    found, todo = set(), [pid]
+    while todo:
+        for task in pathlib.Path(f"/proc/{todo.pop()}/task").glob("*/children"):
+            try:
+                kids = {int(k) for k in task.read_text().split()}
+            except OSError:
+                continue
+            todo += list(kids - found)
+            found |= kids
+    return found
+
+
+def test_sigterm_stops_a_pools_workers():
+    """A search killed by SIGTERM while ``map_jobs`` runs its pool (a ``nohup`` job stopped by
+    ``kill``) raises ``Interrupted`` and leaves no worker behind: none outlives the command."""
+    code = ("import sys, time\n"
+            "from biped_slope_env.workers import Interrupted, map_jobs\n"
+            "try:\n    map_jobs(time.sleep, [120, 120], workers=2)\n"
+            "except Interrupted:\n    sys.exit(130)\n")
+    proc = subprocess.Popen([sys.executable, "-c", code], cwd=ROOT, start_new_session=True)
+    try:
+        deadline = time.time() + 60
+        while len(_descendants(proc.pid)) < 3 and time.time() < deadline:  # forkserver + 2
+            time.sleep(0.2)
+        workers = _descendants(proc.pid)
+        assert len(workers) >= 3
+        os.kill(proc.pid, signal.SIGTERM)
+        assert proc.wait(timeout=30) == 130
+        deadline = time.time() + 15
+        while time.time() < deadline and any(pathlib.Path(f"/proc/{p}").exists()
+                                             for p in workers):
+            time.sleep(0.2)
+        assert not [p for p in workers if pathlib.Path(f"/proc/{p}").exists()]
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)

@@ -44,7 +44,7 @@ import numpy as np
 
 from agents.search import cmaes
 from biped_slope_env.fileio import atomic_path, atomic_write_text
-from biped_slope_env.workers import map_jobs, progress_bar
+from biped_slope_env.workers import Interrupted, map_jobs, progress_bar
 
 SELECT_GENERATION = 1_000_000  # the selection draws' stream: no search reaches this generation
 
@@ -187,4 +187,8 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except Interrupted as e:  # Ctrl-C or SIGTERM: the picks and each cell's last generation stay
+        print(f"cell_oracle: {e}; the same command continues", file=sys.stderr)
+        sys.exit(130)
