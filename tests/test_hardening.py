@@ -266,6 +266,9 @@ def test_sigterm_stops_a_pools_workers():
                                              for p in workers):
             time.sleep(0.2)
         assert not [p for p in workers if pathlib.Path(f"/proc/{p}").exists()]
-    finally:
-        if proc.poll() is None:
+    finally:  # the whole session, so that a failing run leaves no worker either
+        try:
             os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        proc.wait(timeout=30)
