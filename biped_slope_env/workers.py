@@ -26,7 +26,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
 __all__ = ["START_METHOD", "process_pool", "map_jobs", "Interrupted", "ray_cluster",
            "progress_bar", "LineProgress",
-           "RAY_EXCLUDES", "interrupts_raise"]
+           "RAY_EXCLUDES", "interrupts_raise", "exit_on_interrupt"]
 
 START_METHOD = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
 
@@ -131,6 +131,22 @@ def _ray_map(fn, jobs: list, address: str, progress, done: dict) -> None:
         for ref in pending:
             ray.cancel(ref, force=True)
         raise
+
+
+def exit_on_interrupt(main, prog: str, kept: str) -> int:
+    """``main()``'s exit code; on Ctrl-C or SIGTERM (``Interrupted`` from ``map_jobs``, or a
+    bare KeyboardInterrupt between maps) one line on stderr, ``prog: interrupted ...; kept``,
+    and 130, the shell's code for a command stopped by SIGINT: what a command line's
+    ``if __name__ == "__main__"`` returns, so that no search CLI ends on a traceback. SIGTERM
+    is turned into the same stop for the whole of ``main`` (``interrupts_raise``), so a pool
+    it opens itself is stopped too."""
+    try:
+        with interrupts_raise():
+            return main()
+    except KeyboardInterrupt as e:
+        what = str(e) if isinstance(e, Interrupted) else "interrupted"
+        print(f"{prog}: {what}; {kept}", file=sys.stderr)
+        return 130
 
 
 def map_jobs(fn, jobs: list, workers: int = 1, progress=None, address: str | None = None) -> list:

@@ -267,8 +267,44 @@ def test_sigterm_stops_a_pools_workers():
             time.sleep(0.2)
         assert not [p for p in workers if pathlib.Path(f"/proc/{p}").exists()]
     finally:  # the whole session, so that a failing run leaves no worker either
-        try:
-            os.killpg(proc.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-        proc.wait(timeout=30)
+        _kill_session(proc)
+
+
+def _kill_session(proc) -> None:
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+    proc.wait(timeout=30)
+
+
+def test_a_search_cli_stopped_by_sigterm_says_so_in_one_line():
+    """``exit_on_interrupt``, what every search CLI's ``__main__`` returns: SIGTERM anywhere in
+    ``main`` (here inside a pool it opened itself, as the pool oracle does) stops the workers
+    and ends in one line naming what is kept, exit 130, no traceback."""
+    code = ("import sys, time\n"
+            "from biped_slope_env.workers import exit_on_interrupt, process_pool\n"
+            "def main():\n"
+            "    with process_pool(2) as pool:\n"
+            "        list(pool.map(time.sleep, [120, 120]))\n"
+            "    return 0\n"
+            "sys.exit(exit_on_interrupt(main, 'demo', 'the picks stay'))\n")
+    proc = subprocess.Popen([sys.executable, "-c", code], cwd=ROOT, start_new_session=True,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.time() + 60
+        while len(_descendants(proc.pid)) < 3 and time.time() < deadline:
+            time.sleep(0.2)
+        workers = _descendants(proc.pid)
+        assert len(workers) >= 3
+        os.kill(proc.pid, signal.SIGTERM)
+        assert proc.wait(timeout=30) == 130
+        err = proc.stderr.read().strip().splitlines()
+        assert err == ["demo: interrupted; the picks stay"]
+        deadline = time.time() + 15
+        while time.time() < deadline and any(pathlib.Path(f"/proc/{p}").exists()
+                                             for p in workers):
+            time.sleep(0.2)
+        assert not [p for p in workers if pathlib.Path(f"/proc/{p}").exists()]
+    finally:
+        _kill_session(proc)

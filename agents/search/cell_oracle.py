@@ -25,10 +25,12 @@ finalists' scores, the pick); a cell's optimiser state is ``<cell>.cma.pkl`` unt
 interrupted search continues where it stopped. The picks are a lower bound on each cell's
 best constant (a finite search), so the oracle is too.
 
-``--walk SUITE`` walks each episode of a stratified suite (``dev`` or ``heldout``) with its
-cell's pick and with ``--single``, writing ``oracle_<SUITE>.json`` (``records``: cell, seed,
-group, ``oracle``, ``single``), which ``agents.analysis.goals --oracle`` reads; cells without
-a pick yet are left out and listed (``cells_without_pick``).
+``--walk SUITE`` walks each episode of a stratified suite (``dev`` or ``heldout``) in
+``--cells`` (default: all) with its cell's pick and with ``--single``, writing
+``oracle_<SUITE>.json`` (``records``: cell, seed, group, ``oracle``, ``single``), which
+``agents.analysis.goals --oracle`` reads; cells without a pick yet are left out and listed
+(``cells_without_pick``). A cell already in that file is not walked again (``heldout`` is
+walked once): a later walk of other cells is merged into it.
 """
 
 from __future__ import annotations
@@ -44,7 +46,7 @@ import numpy as np
 
 from agents.search import cmaes
 from biped_slope_env.fileio import atomic_path, atomic_write_text
-from biped_slope_env.workers import Interrupted, map_jobs, progress_bar
+from biped_slope_env.workers import exit_on_interrupt, map_jobs, progress_bar
 
 SELECT_GENERATION = 1_000_000  # the selection draws' stream: no search reaches this generation
 
@@ -84,18 +86,31 @@ def search_cell(cell: str, x0, args, outdir: pathlib.Path) -> dict:
                 finalists=[{k: v for k, v in f.items() if k != "x"} for f in finalists])
 
 
-def walk(suite: str, picks: dict, single, args, outdir: pathlib.Path) -> dict:
-    """Every episode of ``suite`` walked with its cell's pick and with the single constant."""
+def walk(suite: str, picks: dict, single, args, outdir: pathlib.Path,
+         walked: dict | None = None) -> dict:
+    """Every episode of ``suite`` in ``args.cells`` (all if None) walked with its cell's pick and
+    with the single constant; ``walked``, an earlier walk's result, keeps its cells, which are
+    not walked again (``heldout`` is walked once), and the two are merged."""
     from biped_slope_env.benchmark.stratified import stratified_suite
 
+    walked = walked or dict(records=[], cells={})
+    if walked.get("single", args.single) != args.single:
+        raise SystemExit(f"error: the earlier walk of {suite} has --single {walked['single']}, "
+                         f"not {args.single}: a walk compares with one constant")
     specs = stratified_suite(suite)
-    missing = sorted({s.cell for s in specs} - set(picks))
-    if len(missing) == len({s.cell for s in specs}):
-        raise SystemExit(f"error: no pick for any cell of {suite}: search them first")
+    wanted = set(args.cells) if args.cells else {s.cell for s in specs}
+    if wanted - {s.cell for s in specs}:
+        raise SystemExit(f"error: no cells {', '.join(sorted(wanted - {s.cell for s in specs}))}"
+                         f" in {suite}: see stratified.cells()")
+    missing = sorted(wanted - set(picks))
+    todo = wanted & set(picks) - set(walked["cells"])
+    if not todo:
+        raise SystemExit(f"error: nothing to walk on {suite}: every cell asked for is walked "
+                         f"already ({outdir}/oracle_{suite}.json) or has no pick yet")
     if missing:  # walked where there are picks (goal (c) reads the changing courses only)
         print(f"no pick for {len(missing)} cells of {suite}: their episodes are left out",
               file=sys.stderr)
-        specs = [s for s in specs if s.cell in picks]
+    specs = [s for s in specs if s.cell in todo]
     jobs = [("constant", picks[s.cell]["action"], None, s) for s in specs] + \
         [("constant", list(single), None, s) for s in specs]
     with progress_bar(len(jobs), f"picks on {suite}") as bar:
@@ -103,21 +118,25 @@ def walk(suite: str, picks: dict, single, args, outdir: pathlib.Path) -> dict:
                                 address=args.address), dtype=float)
     n = len(specs)
     orc, one = res[:n, 0].astype(bool), res[n:, 0].astype(bool)
-    cells = {}
+    cells = dict(walked["cells"])
     for c in dict.fromkeys(s.cell for s in specs):
         m = np.array([s.cell == c for s in specs])
         cells[c] = dict(picked=picks[c]["picked"], n=int(m.sum()), oracle=int(orc[m].sum()),
                         single=int(one[m].sum()))
-    return dict(suite=suite, single=args.single, cells_without_pick=missing,
-                oracle_success=float(orc.mean()),
-                single_success=float(one.mean()),
-                budget_episodes=sum(p["budget_episodes"] + p["select_episodes"]
-                                    for p in picks.values()),
-                cells=cells,
-                records=[dict(cell=s.cell, seed=s.seed, oracle=bool(a), single=bool(b),
-                              **({"group": s.group} if s.group else {}))
-                         for s, a, b in zip(specs, orc, one, strict=True)],
-                command=" ".join(["python -m agents.search.cell_oracle", *sys.argv[1:]]))
+    records = walked["records"] + [
+        dict(cell=s.cell, seed=s.seed, oracle=bool(a), single=bool(b),
+             **({"group": s.group} if s.group else {}))
+        for s, a, b in zip(specs, orc, one, strict=True)]
+    command = " ".join(["python -m agents.search.cell_oracle", *sys.argv[1:]])
+    return dict(suite=suite, single=args.single,
+                cells_without_pick=sorted({s.cell for s in stratified_suite(suite)} - set(cells)),
+                oracle_success=float(np.mean([r["oracle"] for r in records])),
+                single_success=float(np.mean([r["single"] for r in records])),
+                budget_episodes=sum(picks[c]["budget_episodes"] + picks[c]["select_episodes"]
+                                    for c in cells),
+                cells=cells, records=records,
+                commands=[*walked.get("commands", [walked["command"]] if "command" in walked
+                                      else []), command])
 
 
 def main(argv=None) -> int:
@@ -125,7 +144,8 @@ def main(argv=None) -> int:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", required=True, help="the oracle's folder (picks.json, states)")
     ap.add_argument("--cells", nargs="+", default=None,
-                    help="the cells to search (default: every cell, stratified.cells())")
+                    help="the cells to search, or with --walk to walk (default: every cell, "
+                         "stratified.cells())")
     ap.add_argument("--budget", type=int, default=120,
                     help="search episodes per cell (default: %(default)s)")
     ap.add_argument("--episodes", type=int, default=6,
@@ -160,8 +180,9 @@ def main(argv=None) -> int:
     if args.walk:
         if not args.single:
             ap.error("--walk needs --single")
-        result = walk(args.walk, picks, load_action(args.single), args, outdir)
         path = outdir / f"oracle_{args.walk}.json"
+        earlier = json.loads(path.read_text()) if path.exists() else None
+        result = walk(args.walk, picks, load_action(args.single), args, outdir, earlier)
         atomic_write_text(path, json.dumps(result, indent=1))
         print(f"oracle {result['oracle_success']:.3f}, single {result['single_success']:.3f} "
               f"on {args.walk}; wrote {path}")
@@ -186,9 +207,5 @@ def main(argv=None) -> int:
     return 0
 
 
-if __name__ == "__main__":
-    try:
-        sys.exit(main())
-    except Interrupted as e:  # Ctrl-C or SIGTERM: the picks and each cell's last generation stay
-        print(f"cell_oracle: {e}; the same command continues", file=sys.stderr)
-        sys.exit(130)
+if __name__ == "__main__":  # stopped: the picks and each cell's last generation stay
+    sys.exit(exit_on_interrupt(main, "cell_oracle", "the same command continues"))

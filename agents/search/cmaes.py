@@ -43,7 +43,7 @@ import time
 import numpy as np
 
 from biped_slope_env.fileio import atomic_path, atomic_write_text
-from biped_slope_env.workers import map_jobs
+from biped_slope_env.workers import exit_on_interrupt, map_jobs
 
 RETURN_SCALE = 1e-5  # return's weight in the fitness: ties in success only
 DRAW_BASE = 40_000  # the train-role streams of these searches: [DRAW_BASE, seed, generation]
@@ -295,5 +295,7 @@ def main(argv=None) -> int:
     return 0
 
 
+KEPT = "every finished generation is in <out>.progress.json and <out>.cma.pkl: --resume continues"
+
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(exit_on_interrupt(main, "agents.search", KEPT))

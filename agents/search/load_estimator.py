@@ -21,7 +21,7 @@ import sys
 import numpy as np
 
 from biped_slope_env.fileio import atomic_write_text
-from biped_slope_env.workers import map_jobs
+from biped_slope_env.workers import exit_on_interrupt, map_jobs
 
 GENERATION = 30_000  # the train-role generations these draws take (apart from the searches')
 
@@ -96,4 +96,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(exit_on_interrupt(main, "load_estimator", "nothing was written: run it again"))

@@ -47,7 +47,7 @@ import time
 import numpy as np
 
 from biped_slope_env.fileio import atomic_write_text
-from biped_slope_env.workers import process_pool
+from biped_slope_env.workers import exit_on_interrupt, process_pool
 
 SEARCH_SEED = 9_000  # the train-role generation base of the oracle's per-cell draws
 SINGLE = "single"  # the single constant's name in round 3 when no earlier round kept it
@@ -535,4 +535,5 @@ def headroom_markdown(result: dict) -> str:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(exit_on_interrupt(main, "oracle",
+                               "the finished rounds are in search.json: the same command resumes"))
