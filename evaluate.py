@@ -49,7 +49,13 @@ from biped_slope_env.benchmark import (
     suite,
     write_results,
 )
-from biped_slope_env.benchmark.ledger import earlier_walk, read_ledger, record_walks
+from biped_slope_env.benchmark.ledger import (
+    check_outcomes,
+    earlier_walk,
+    keep_outcomes,
+    read_ledger,
+    record_walks,
+)
 from biped_slope_env.benchmark.report import git_commit
 from biped_slope_env.benchmark.suites import (
     STRATIFIED,
@@ -231,6 +237,8 @@ def main(argv=None) -> int:
             heldout = [(spec, name, policy_fingerprint(spec))
                        for spec, name in zip(specs, names, strict=True)]
         check_ledger(args.ledger, heldout)
+        if heldout:
+            check_outcomes(args.ledger, [name for _, name, _ in heldout])
         if args.video:
             check_rendering()
     except (PolicyError, ValueError, RuntimeError) as e:
@@ -300,7 +308,7 @@ def main(argv=None) -> int:
     if heldout:
         record_walks(args.ledger, _walks(heldout, list(zip(jobs, records, strict=True))),
                      commit=git_commit(), out=str(out), status="complete")
-        written.append(pathlib.Path(args.ledger))
+        written += [pathlib.Path(args.ledger), keep_outcomes(args.ledger, per_episode)]
     console.print("wrote " + ", ".join(escape(str(p)) for p in written))
     return 0
 

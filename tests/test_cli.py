@@ -307,6 +307,9 @@ def test_each_policy_walks_heldout_once_by_the_fingerprint_of_its_files(tmp_path
     episodes = json.loads((tmp_path / "r1" / "episodes.json").read_text())
     assert walk["status"] == "complete" and walk["policy"] == "constant:a.json"
     assert (walk["episodes"], walk["successes"]) == (2, sum(e["success"] for e in episodes))
+    kept = json.loads((tmp_path / "heldout_outcomes.json").read_text())  # in the tree too
+    assert [(r["policy"], r["seed"], r["group"], r["success"]) for r in kept] == [
+        (e["policy"], e["seed"], e["group"], e["success"]) for e in episodes]
     capsys.readouterr()
 
     copy = tmp_path / "b.json"
@@ -324,6 +327,16 @@ def test_each_policy_walks_heldout_once_by_the_fingerprint_of_its_files(tmp_path
                           *common]) == 0
     assert [w["policy"] for w in json.loads(ledger.read_text())] == ["constant:a.json",
                                                                       "constant:b.json"]
+    kept = json.loads((tmp_path / "heldout_outcomes.json").read_text())
+    assert [r["policy"] for r in kept] == ["constant:a.json"] * 2 + ["constant:b.json"] * 2
+
+    gains.write_text(json.dumps({"action": [0.3, 0, 0, 0, 0, 0]}))  # another policy, one name
+    load_policy.cache_clear()
+    assert evaluate.main(["--policy", f"constant:{gains}", "--out", str(tmp_path / "r4"),
+                          *common]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "keeps outcomes of a policy named constant:a.json already" in err and "\n" not in err
+    assert not (tmp_path / "r4").exists()
 
 
 def test_evaluate_in_a_log_file_says_how_far_it_is(capsys):

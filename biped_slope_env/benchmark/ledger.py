@@ -8,6 +8,12 @@ model is another policy), the date, the commit, the output folder and the succes
 before any episode runs, and appends one entry per policy after its walk: complete, or
 interrupted with the episodes done (an interrupted walk has seen outcomes, so it stays on
 record; it does not block the walk being finished).
+
+A complete walk's outcomes are kept beside the ledger (``outcomes_path``,
+``docs/data/heldout_outcomes.json``): one compact row per walk (``OUTCOME_KEYS``: policy, suite,
+cell, seed, the variants' group, success, steps), which ``agents.analysis.goals`` and the
+seeds' summary read, so that the one walk a policy gets is in the tree and not only in an
+output folder.
 """
 
 from __future__ import annotations
@@ -18,7 +24,10 @@ import pathlib
 
 from biped_slope_env.fileio import atomic_write_text
 
-__all__ = ["read_ledger", "earlier_walk", "record_walks"]
+__all__ = ["read_ledger", "earlier_walk", "record_walks", "OUTCOME_KEYS", "outcomes_path",
+           "check_outcomes", "keep_outcomes"]
+
+OUTCOME_KEYS = ("policy", "slope_set", "cell", "seed", "group", "success", "steps")
 
 
 def read_ledger(path: str | pathlib.Path) -> list[dict]:
@@ -53,3 +62,44 @@ def record_walks(path: str | pathlib.Path, walks: list[dict], *, commit: str | N
                                     "out": out} for w in walks]
     path.parent.mkdir(parents=True, exist_ok=True)
     atomic_write_text(path, json.dumps(entries, indent=2) + "\n")
+
+
+def outcomes_path(ledger: str | pathlib.Path) -> pathlib.Path:
+    """Where the ledger's walks keep their outcomes: ``heldout_outcomes.json`` beside it."""
+    return pathlib.Path(ledger).with_name("heldout_outcomes.json")
+
+
+def _read_outcomes(path: pathlib.Path) -> list[dict]:
+    try:
+        rows = json.loads(path.read_text())
+    except FileNotFoundError:
+        return []
+    except json.JSONDecodeError as e:
+        raise ValueError(f"{path}: not a file of held-out outcomes ({e})") from None
+    if not isinstance(rows, list):
+        raise ValueError(f"{path}: not a file of held-out outcomes (expected a list of rows)")
+    return rows
+
+
+def check_outcomes(ledger: str | pathlib.Path, names: list[str]) -> None:
+    """``ValueError`` if a policy of these names has outcomes kept already: two walks under
+    one name would be read as one policy."""
+    path = outcomes_path(ledger)
+    kept = {r["policy"] for r in _read_outcomes(path)}
+    clash = [n for n in names if n in kept]
+    if clash:
+        raise ValueError(f"{path} keeps outcomes of a policy named {clash[0]} already: a "
+                         "different policy needs another name (rename its folder or file)")
+
+
+def keep_outcomes(ledger: str | pathlib.Path, episodes: list[dict]) -> pathlib.Path:
+    """Append the ``heldout`` rows of ``episodes`` (``evaluate.py``'s per-episode records),
+    cut to ``OUTCOME_KEYS``, to ``outcomes_path(ledger)``, atomically; the path."""
+    path = outcomes_path(ledger)
+    rows = [{k: e[k] for k in OUTCOME_KEYS if k in e} for e in episodes
+            if e["slope_set"] == "heldout"]
+    check_outcomes(ledger, list(dict.fromkeys(r["policy"] for r in rows)))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    body = ",\n".join(json.dumps(r) for r in _read_outcomes(path) + rows)
+    atomic_write_text(path, f"[\n{body}\n]\n")
+    return path
