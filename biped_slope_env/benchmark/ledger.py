@@ -30,17 +30,25 @@ __all__ = ["read_ledger", "earlier_walk", "record_walks", "OUTCOME_KEYS", "outco
 OUTCOME_KEYS = ("policy", "slope_set", "cell", "seed", "group", "success", "steps")
 
 
-def read_ledger(path: str | pathlib.Path) -> list[dict]:
-    """The ledger's walks, oldest first ([] when the file does not exist yet)."""
-    path = pathlib.Path(path)
+def _read_list(path: pathlib.Path, what: str) -> list:
+    """A JSON list on disk ([] when the file does not exist yet); ``ValueError`` naming
+    ``what`` it should have been otherwise."""
     try:
-        walks = json.loads(path.read_text())
+        items = json.loads(path.read_text())
     except FileNotFoundError:
         return []
     except json.JSONDecodeError as e:
-        raise ValueError(f"{path}: not a held-out ledger ({e})") from None
-    if not isinstance(walks, list) or not all(isinstance(w, dict) and "fingerprint" in w
-                                             for w in walks):
+        raise ValueError(f"{path}: not {what} ({e})") from None
+    if not isinstance(items, list):
+        raise ValueError(f"{path}: not {what} (expected a list)")
+    return items
+
+
+def read_ledger(path: str | pathlib.Path) -> list[dict]:
+    """The ledger's walks, oldest first ([] when the file does not exist yet)."""
+    path = pathlib.Path(path)
+    walks = _read_list(path, "a held-out ledger")
+    if not all(isinstance(w, dict) and "fingerprint" in w for w in walks):
         raise ValueError(f"{path}: not a held-out ledger (expected a list of walks, each "
                          "with a fingerprint)")
     return walks
@@ -69,23 +77,11 @@ def outcomes_path(ledger: str | pathlib.Path) -> pathlib.Path:
     return pathlib.Path(ledger).with_name("heldout_outcomes.json")
 
 
-def _read_outcomes(path: pathlib.Path) -> list[dict]:
-    try:
-        rows = json.loads(path.read_text())
-    except FileNotFoundError:
-        return []
-    except json.JSONDecodeError as e:
-        raise ValueError(f"{path}: not a file of held-out outcomes ({e})") from None
-    if not isinstance(rows, list):
-        raise ValueError(f"{path}: not a file of held-out outcomes (expected a list of rows)")
-    return rows
-
-
 def check_outcomes(ledger: str | pathlib.Path, names: list[str]) -> None:
     """``ValueError`` if a policy of these names has outcomes kept already: two walks under
     one name would be read as one policy."""
     path = outcomes_path(ledger)
-    kept = {r["policy"] for r in _read_outcomes(path)}
+    kept = {r["policy"] for r in _read_list(path, "a file of held-out outcomes")}
     clash = [n for n in names if n in kept]
     if clash:
         raise ValueError(f"{path} keeps outcomes of a policy named {clash[0]} already: a "
@@ -100,6 +96,6 @@ def keep_outcomes(ledger: str | pathlib.Path, episodes: list[dict]) -> pathlib.P
             if e["slope_set"] == "heldout"]
     check_outcomes(ledger, list(dict.fromkeys(r["policy"] for r in rows)))
     path.parent.mkdir(parents=True, exist_ok=True)
-    body = ",\n".join(json.dumps(r) for r in _read_outcomes(path) + rows)
+    body = ",\n".join(json.dumps(r) for r in _read_list(path, "a file of held-out outcomes") + rows)
     atomic_write_text(path, f"[\n{body}\n]\n")
     return path
