@@ -345,3 +345,21 @@ def test_a_shipped_policy_walks_val_as_recorded(folder, recorded_as):
     assert [(w["success"], w["steps"]) for w in walked] == \
         [(recorded[s.seed]["success"], recorded[s.seed]["steps"]) for s in subset]
     assert [w["success"] for w in walked] == [False] * 3 + [True] * 5
+
+
+def test_the_kept_heldout_outcomes_are_the_ledgers_walks():
+    """Every complete walk in the held-out ledger has its outcomes kept, one row per walk of
+    the suite, on exactly the suite's episodes, with the ledger's success count; no policy is
+    kept that the ledger does not list, and none twice."""
+    from biped_slope_env.benchmark.ledger import outcomes_path, read_ledger
+    from biped_slope_env.benchmark.stratified import heldout_suite
+
+    ledger = "docs/data/heldout_walks.json"
+    walks = [w for w in read_ledger(ledger) if w["status"] == "complete"]
+    rows = json.loads(outcomes_path(ledger).read_text())
+    assert [w["policy"] for w in walks] == list(dict.fromkeys(r["policy"] for r in rows))
+    suite = sorted((s.seed, s.group) for s in heldout_suite())
+    for w in walks:
+        mine = [r for r in rows if r["policy"] == w["policy"]]
+        assert sorted((r["seed"], r["group"]) for r in mine) == suite
+        assert (len(mine), sum(r["success"] for r in mine)) == (w["episodes"], w["successes"])
