@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import os
 import pathlib
+import secrets
 import shutil
 import signal
 import socket
@@ -51,7 +52,11 @@ def two_nodes():
     common = ["--block", "--node-ip-address=127.0.0.1", "--num-cpus=1",
               "--disable-usage-stats"]
     procs = []
-    env = {**os.environ, "RAY_USAGE_STATS_ENABLED": "0"}
+    # Ray 2.61 and later authenticate every cluster by a shared token: one for this cluster,
+    # given to its nodes and to this process (ray.init, and the commands the tests start)
+    saved = {k: os.environ.get(k) for k in ("RAY_AUTH_TOKEN", "RAY_USAGE_STATS_ENABLED")}
+    os.environ.update(RAY_AUTH_TOKEN=secrets.token_hex(32), RAY_USAGE_STATS_ENABLED="0")
+    env = dict(os.environ)
     try:
         procs.append(subprocess.Popen(
             [_ray_cli(), "start", "--head", f"--port={port}", "--include-dashboard=false",
@@ -82,6 +87,11 @@ def two_nodes():
             except ProcessLookupError:
                 pass
         shutil.rmtree(temp, ignore_errors=True)
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
 
 
 def evaluate_excludes() -> list[str]:
