@@ -109,13 +109,13 @@ def test_the_cell_oracle_searches_each_cell_on_its_own_fresh_draws_and_resumes(
     assert cell_oracle.main([*walk, "--cells", "change"]) == 0
     result = json.loads((out / "oracle_heldout.json").read_text())
     assert {r["cell"] for r in result["records"]} == {"change"}
-    assert result["cells_without_pick"] == ["patch"]  # not walked yet
+    assert result["cells_not_walked"] == ["patch"]  # not asked for yet
     with pytest.raises(SystemExit, match="walked already"):  # heldout is walked once
         cell_oracle.main([*walk, "--cells", "change"])
     assert cell_oracle.main(walk) == 0  # the rest: patch alone, merged
     result = json.loads((out / "oracle_heldout.json").read_text())
     assert result["suite"] == "heldout" and len(result["records"]) == 12
-    assert result["cells_without_pick"] == [] and len(result["commands"]) == 2
+    assert result["cells_not_walked"] == [] and len(result["commands"]) == 2
     assert all(r["group"] for r in result["records"])
     assert all(r["oracle"] == (r["cell"] == "change") and not r["single"]
                for r in result["records"])

@@ -28,9 +28,9 @@ best constant (a finite search), so the oracle is too.
 ``--walk SUITE`` walks each episode of a stratified suite (``dev`` or ``heldout``) in
 ``--cells`` (default: all) with its cell's pick and with ``--single``, writing
 ``oracle_<SUITE>.json`` (``records``: cell, seed, group, ``oracle``, ``single``), which
-``agents.analysis.goals --oracle`` reads; cells without a pick yet are left out and listed
-(``cells_without_pick``). A cell already in that file is not walked again (``heldout`` is
-walked once): a later walk of other cells is merged into it.
+``agents.analysis.goals --oracle`` reads; the suite's cells it does not hold (no pick yet, or
+not asked for) are listed (``cells_not_walked``). A cell already in that file is not walked
+again (``heldout`` is walked once): a later walk of other cells is merged into it.
 """
 
 from __future__ import annotations
@@ -98,10 +98,11 @@ def walk(suite: str, picks: dict, single, args, outdir: pathlib.Path,
         raise SystemExit(f"error: the earlier walk of {suite} has --single {walked['single']}, "
                          f"not {args.single}: a walk compares with one constant")
     specs = stratified_suite(suite)
-    wanted = set(args.cells) if args.cells else {s.cell for s in specs}
-    if wanted - {s.cell for s in specs}:
-        raise SystemExit(f"error: no cells {', '.join(sorted(wanted - {s.cell for s in specs}))}"
-                         f" in {suite}: see stratified.cells()")
+    suite_cells = {s.cell for s in specs}
+    wanted = set(args.cells) if args.cells else suite_cells
+    if wanted - suite_cells:
+        raise SystemExit(f"error: no cells {', '.join(sorted(wanted - suite_cells))} in {suite}: "
+                         "see stratified.cells()")
     missing = sorted(wanted - set(picks))
     todo = wanted & set(picks) - set(walked["cells"])
     if not todo:
@@ -129,7 +130,7 @@ def walk(suite: str, picks: dict, single, args, outdir: pathlib.Path,
         for s, a, b in zip(specs, orc, one, strict=True)]
     command = " ".join(["python -m agents.search.cell_oracle", *sys.argv[1:]])
     return dict(suite=suite, single=args.single,
-                cells_without_pick=sorted({s.cell for s in stratified_suite(suite)} - set(cells)),
+                cells_not_walked=sorted(suite_cells - set(cells)),
                 oracle_success=float(np.mean([r["oracle"] for r in records])),
                 single_success=float(np.mean([r["single"] for r in records])),
                 budget_episodes=sum(picks[c]["budget_episodes"] + picks[c]["select_episodes"]
