@@ -55,6 +55,7 @@ from biped_slope_env.benchmark.ledger import (
     keep_outcomes,
     read_ledger,
     record_walks,
+    start_walks,
 )
 from biped_slope_env.benchmark.report import git_commit
 from biped_slope_env.benchmark.suites import (
@@ -264,6 +265,9 @@ def main(argv=None) -> int:
             print(f"error: --address {args.address}: no Ray cluster there "
                   f"({str(e).splitlines()[0] if str(e) else type(e).__name__})", file=sys.stderr)
             return 2
+    commit, started = git_commit(), None  # the code that walks, named before it walks
+    if heldout:
+        started = start_walks(args.ledger, _walks(heldout, []), commit=commit, out=str(out))
     with progress_bar(len(work), "episodes") as bar, interrupts_raise():
         try:
             records = map_jobs(run_job, work, args.workers, progress=bar.update,
@@ -274,8 +278,8 @@ def main(argv=None) -> int:
                   file=sys.stderr)
             if heldout:
                 done = [(jobs[i], rec) for i, rec in e.done.items()]
-                record_walks(args.ledger, _walks(heldout, done), commit=git_commit(),
-                             out=str(out), status="interrupted")
+                record_walks(args.ledger, _walks(heldout, done), commit=commit,
+                             out=str(out), status="interrupted", started=started)
             return 130
     out.mkdir(parents=True, exist_ok=True)
     written, rows, per_episode, recorded = [], [], [], {}
@@ -307,7 +311,7 @@ def main(argv=None) -> int:
                             cluster=cluster) + written
     if heldout:
         record_walks(args.ledger, _walks(heldout, list(zip(jobs, records, strict=True))),
-                     commit=git_commit(), out=str(out), status="complete")
+                     commit=commit, out=str(out), status="complete", started=started)
         written += [pathlib.Path(args.ledger), keep_outcomes(args.ledger, per_episode)]
     console.print("wrote " + ", ".join(escape(str(p)) for p in written))
     return 0

@@ -339,6 +339,50 @@ def test_each_policy_walks_heldout_once_by_the_fingerprint_of_its_files(tmp_path
     assert not (tmp_path / "r4").exists()
 
 
+def test_a_heldout_walk_is_in_the_ledger_from_its_first_episode(tmp_path, monkeypatch):
+    """While it runs, a walk is entered as started, with the commit that runs it; a walk cut
+    off where no handler runs (here an error out of the workers, as a killed machine would
+    leave it) stays on record as started and does not block walking the policy; a finished
+    walk replaces its started entry, keeping the start's date and commit."""
+    from biped_slope_env.benchmark.stratified import heldout_suite
+
+    twin = heldout_suite(seed=59_000)[:2]
+    real_suite, real_map = evaluate.suite, evaluate.map_jobs
+    monkeypatch.setattr(evaluate, "suite", lambda name, *a, **k: twin if name == "heldout"
+                        else real_suite(name, *a, **k))
+    monkeypatch.setattr(evaluate, "git_commit", lambda: "abc123")
+    gains = tmp_path / "a.json"
+    gains.write_text(json.dumps({"action": [0.1, 0, 0, 0, 0, 0]}))
+    ledger = tmp_path / "ledger.json"
+    args = ["--policy", f"constant:{gains}", "--slope-set", "heldout", "--final", "--no-plots",
+            "--ledger", str(ledger)]
+    seen = []
+
+    def cut_off(*a, **k):
+        seen.append(json.loads(ledger.read_text()))
+        raise OSError("the machine went away")
+
+    monkeypatch.setattr(evaluate, "map_jobs", cut_off)
+    with pytest.raises(OSError):
+        evaluate.main([*args, "--out", str(tmp_path / "r1")])
+    (during,) = seen[0]
+    assert (during["status"], during["episodes"], during["commit"]) == ("started", 0, "abc123")
+    assert json.loads(ledger.read_text()) == seen[0]  # cut off: it began, nothing ended
+
+    def walk(*a, **k):
+        seen.append(json.loads(ledger.read_text()))
+        monkeypatch.setattr(evaluate, "git_commit", lambda: "def456")  # committed meanwhile
+        return real_map(*a, **k)
+
+    monkeypatch.setattr(evaluate, "map_jobs", walk)
+    assert evaluate.main([*args, "--out", str(tmp_path / "r2")]) == 0
+    assert [w["status"] for w in seen[1]] == ["started", "started"]
+    cut, done = json.loads(ledger.read_text())
+    assert cut == during
+    assert (done["status"], done["episodes"], done["commit"]) == ("complete", 2, "abc123")
+    assert done["started"] == seen[1][1]["started"] and done["out"] == str(tmp_path / "r2")
+
+
 def test_evaluate_in_a_log_file_says_how_far_it_is(capsys):
     """Without a terminal the bar would be silent for the whole walk: a line instead."""
     from biped_slope_env.workers import LineProgress

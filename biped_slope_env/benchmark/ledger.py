@@ -5,9 +5,11 @@
 of walks, each with the policy's name, a fingerprint of the files that define it (a changed
 model is another policy), the date, the commit, the output folder and the success count.
 ``evaluate.py --final`` refuses a policy whose fingerprint has a complete walk in the ledger,
-before any episode runs, and appends one entry per policy after its walk: complete, or
-interrupted with the episodes done (an interrupted walk has seen outcomes, so it stays on
-record; it does not block the walk being finished).
+before any episode runs, enters each policy's walk as started (with the commit that runs it)
+before its first episode, and replaces that entry when the walk ends: complete, or interrupted
+with the episodes done (an interrupted walk has seen outcomes, so it stays on record; it does
+not block the walk being finished). An entry still started, with no end, is a walk cut off
+where no handler ran (the machine shut down, ``SIGKILL``): the ledger shows that it began.
 
 A complete walk's outcomes are kept beside the ledger (``outcomes_path``,
 ``docs/data/heldout_outcomes.json``): one compact row per walk (``OUTCOME_KEYS``: policy, suite,
@@ -24,8 +26,8 @@ import pathlib
 
 from biped_slope_env.fileio import atomic_write_text
 
-__all__ = ["read_ledger", "earlier_walk", "record_walks", "OUTCOME_KEYS", "outcomes_path",
-           "check_outcomes", "keep_outcomes"]
+__all__ = ["read_ledger", "earlier_walk", "start_walks", "record_walks", "OUTCOME_KEYS",
+           "outcomes_path", "check_outcomes", "keep_outcomes"]
 
 OUTCOME_KEYS = ("policy", "slope_set", "cell", "seed", "group", "success", "steps")
 
@@ -60,16 +62,41 @@ def earlier_walk(walks: list[dict], fingerprint: str) -> dict | None:
                  and w.get("status") == "complete"), None)
 
 
-def record_walks(path: str | pathlib.Path, walks: list[dict], *, commit: str | None,
-                 out: str, status: str) -> None:
-    """Append ``walks`` (each with ``policy``, ``spec``, ``fingerprint`` and its counts) with
-    the date, commit, output folder and ``status`` ("complete" or "interrupted"); atomically."""
-    path = pathlib.Path(path)
-    date = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
-    entries = read_ledger(path) + [{**w, "status": status, "date": date, "commit": commit,
-                                    "out": out} for w in walks]
+def _now() -> str:
+    return datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+
+
+def _write(path: pathlib.Path, entries: list[dict]) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     atomic_write_text(path, json.dumps(entries, indent=2) + "\n")
+
+
+def start_walks(path: str | pathlib.Path, walks: list[dict], *, commit: str | None,
+                out: str) -> str:
+    """Append ``walks`` (each with ``policy``, ``spec`` and ``fingerprint``) as started, no
+    episode done yet, with the commit, output folder and the date; atomically. The date, which
+    names these entries for ``record_walks``."""
+    path = pathlib.Path(path)
+    started = _now()
+    _write(path, read_ledger(path) + [{**w, "episodes": 0, "successes": 0, "status": "started",
+                                       "started": started, "date": started, "commit": commit,
+                                       "out": out} for w in walks])
+    return started
+
+
+def record_walks(path: str | pathlib.Path, walks: list[dict], *, commit: str | None,
+                 out: str, status: str, started: str | None = None) -> None:
+    """Append ``walks`` (each with ``policy``, ``spec``, ``fingerprint`` and its counts) with
+    the date, commit, output folder and ``status`` ("complete" or "interrupted"), in place of
+    the entries ``start_walks`` made for them at ``started``; atomically."""
+    path = pathlib.Path(path)
+    ends = {w["fingerprint"] for w in walks}
+    entries = [e for e in read_ledger(path) if started is None or not (
+        e.get("status") == "started" and e.get("started") == started
+        and e["fingerprint"] in ends and e.get("out") == out)]
+    since = {} if started is None else {"started": started}
+    _write(path, entries + [{**w, "status": status, **since, "date": _now(), "commit": commit,
+                             "out": out} for w in walks])
 
 
 def outcomes_path(ledger: str | pathlib.Path) -> pathlib.Path:
