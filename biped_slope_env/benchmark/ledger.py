@@ -85,18 +85,17 @@ def start_walks(path: str | pathlib.Path, walks: list[dict], *, commit: str | No
 
 
 def record_walks(path: str | pathlib.Path, walks: list[dict], *, commit: str | None,
-                 out: str, status: str, started: str | None = None) -> None:
-    """Append ``walks`` (each with ``policy``, ``spec``, ``fingerprint`` and its counts) with
-    the date, commit, output folder and ``status`` ("complete" or "interrupted"), in place of
-    the entries ``start_walks`` made for them at ``started``; atomically."""
+                 out: str, status: str, started: str) -> None:
+    """The end of the walks ``start_walks`` entered at ``started``: their entries replaced by
+    ``walks`` (each with ``policy``, ``spec``, ``fingerprint`` and its counts) with the date,
+    commit, output folder and ``status`` ("complete" or "interrupted"); atomically."""
     path = pathlib.Path(path)
-    ends = {w["fingerprint"] for w in walks}
-    entries = [e for e in read_ledger(path) if started is None or not (
-        e.get("status") == "started" and e.get("started") == started
-        and e["fingerprint"] in ends and e.get("out") == out)]
-    since = {} if started is None else {"started": started}
-    _write(path, entries + [{**w, "status": status, **since, "date": _now(), "commit": commit,
-                             "out": out} for w in walks])
+    ending = {w["fingerprint"] for w in walks}
+    entries = [e for e in read_ledger(path) if not (  # this run's own started entries
+        e.get("status") == "started" and e.get("started") == started and e.get("out") == out
+        and e["fingerprint"] in ending)]
+    _write(path, entries + [{**w, "status": status, "started": started, "date": _now(),
+                             "commit": commit, "out": out} for w in walks])
 
 
 def outcomes_path(ledger: str | pathlib.Path) -> pathlib.Path:
