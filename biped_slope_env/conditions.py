@@ -48,8 +48,11 @@ def parse_range(name: str, value, lo: float, hi: float) -> tuple[float, float]:
             pair = tuple(float(v) for v in value)
         except (TypeError, ValueError):
             pair = ()
-        if len(pair) != 2 or pair[0] > pair[1]:
+        if len(pair) != 2:
             raise ValueError(f"{name} = {value!r}: give a number or a (low, high) range")
+        if pair[0] > pair[1]:
+            raise ValueError(f"{name} = {value!r}: the range is reversed (low {pair[0]:g} > "
+                             f"high {pair[1]:g}); give it as ({pair[1]:g}, {pair[0]:g})")
     if not all(math.isfinite(v) and lo <= v <= hi for v in pair):
         raise ValueError(f"{name} = {value!r}: must lie within [{lo}, {hi}]")
     return pair

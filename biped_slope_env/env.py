@@ -50,13 +50,15 @@ __all__ = ["BipedSlopeEnv", "GAIN_NAMES", "DECISIONS", "OBSERVATION_STRUCTURE",
            "CONTROLLER_OBSERVATION_STRUCTURE", "STEP_OBSERVATION_STRUCTURE",
            "STEP_OBSERVATION_FIELDS", "OBS_SIZE", "CONTROLLER_OBS_SIZE", "STEP_OBS_SIZE",
            "observation_field", "REWARD_TERMS", "DEFAULT_REWARD_WEIGHTS", "CONDITIONS",
-           "check_condition"]
+           "check_condition", "RESET_OPTIONS"]
 
 # the action's entries: residuals on these gains (params.TUNABLE_GAINS, fields of Gains)
 GAIN_NAMES = TUNABLE_GAINS
 # a decision every decision_period_s; one per gait step (at each landing); or at each landing
 # and, on an early contact, at the start of the arc (the first decision period in it)
 DECISIONS = ("period", "step", "arc")
+# what ``reset(options=...)`` takes: one episode's ground, and task conditions fixed for it
+RESET_OPTIONS = ("terrain", "conditions")
 
 
 class BipedSlopeEnv(gym.Env):
@@ -136,7 +138,15 @@ class BipedSlopeEnv(gym.Env):
     ends a completed course as *terminated* (nothing to bootstrap beyond it); only the time
     limit is then a truncation.
 
-    ``reset(options={"terrain": [(x_start_m, angle_deg), ...]})`` fixes one episode's ground.
+    ``reset(options={"terrain": [(x_start_m, angle_deg), ...]})`` fixes one episode's ground,
+    ``options={"conditions": {name: value}}`` fixes some of its task conditions; any other key
+    raises ``ValueError``.
+
+    ## Copies
+    The env pickles (``pickle``, ``cloudpickle``) and deep-copies: a copy carries the MuJoCo
+    state, the controller's workspace and the random generators, and steps bit-identically to
+    the original from the state it was copied in. A copy with a render mode opens its own
+    context when it first renders.
 
     ## Episode end
     *Terminated* on a fall: the hip closer than 0.22 m to the ground beneath it, the torso
@@ -289,6 +299,14 @@ class BipedSlopeEnv(gym.Env):
         super().reset(seed=seed)
         if options is not None and not isinstance(options, dict):
             raise ValueError("options must be a dict, e.g. {'terrain': [(0.22, 7.18)]}")
+        unknown = sorted(set(options or ()) - set(RESET_OPTIONS))
+        if unknown:
+            raise ValueError(f"reset(options=...) got unknown key(s) {unknown}; the keys are "
+                             f"{', '.join(RESET_OPTIONS)}")
+        fixed = (options or {}).get("conditions")
+        if fixed is not None and not isinstance(fixed, dict):
+            raise ValueError(f"options['conditions'] = {fixed!r}: a dict of condition names to "
+                             f"numbers, e.g. {{'payload_kg': 3.0}}")
         terrain = self._pick_terrain(options)
         # this episode's conditions: drawn, then any the caller fixes
         cond = self._ranges.draw(self.np_random, (options or {}).get("conditions"))

@@ -210,6 +210,15 @@ class Plant:
         self.xml = build_xml(params, payload_kg, arena)
         self.model = mujoco.MjModel.from_xml_string(self.xml)
         self.data = mujoco.MjData(self.model)
+        self._attach()
+        self._mu = float(self.model.geom_friction[self._sole_geoms[0], 0])
+        self._patch: tuple[float, float, float] | None = None
+        self._box_x: list[tuple[float, float]] = []  # x extent [m] of each ground box in use
+        self.terrain = Terrain([])
+        self.set_terrain(terrain if terrain is not None else Terrain([]))
+
+    def _attach(self) -> None:
+        """Everything derived from ``model`` and ``data``: ids, sensor views, the step."""
         m = self.model
         self.dt = m.opt.timestep
         self._ground_ids = [m.geom(f"ground_{i}").id for i in range(N_GROUND)]
@@ -239,11 +248,19 @@ class Plant:
         self._payload_id = m.body("payload").id
         self._scratch = mujoco.MjData(m)
         self._sole_geoms = [m.geom(f"{s}_sole").id for s in "LR"]
-        self._mu = float(m.geom_friction[self._sole_geoms[0], 0])
-        self._patch: tuple[float, float, float] | None = None
-        self._box_x: list[tuple[float, float]] = []  # x extent [m] of each ground box in use
-        self.terrain = Terrain([])
-        self.set_terrain(terrain if terrain is not None else Terrain([]))
+
+    # --- copies: the model and data whole (MuJoCo copies them), everything else derived ------
+    _DERIVED = ("dt", "_ground_ids", "_ground_bodies", "jnt_qadr", "jnt_vadr", "foot_geoms",
+                "torso_id", "robot_geoms", "sole_site", "_foot_body", "_root_x", "_root_z",
+                "_root_pitch", "q", "qd", "touch", "body_contacts", "warning_counters", "ctrl",
+                "advance", "_robot_geom_mask", "_payload_id", "_scratch", "_sole_geoms")
+
+    def __getstate__(self) -> dict:
+        return {k: v for k, v in self.__dict__.items() if k not in self._DERIVED}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._attach()  # the views into the copied data, not into the original's
 
     # --- task conditions (changed between episodes, no recompilation) -------------------------
     def set_payload(self, kg: float) -> None:

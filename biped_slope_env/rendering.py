@@ -31,6 +31,12 @@ class Renderer:
         self.mode, self.width, self.height = mode, width, height
         self._renderer = self._viewer = self._cam = None
 
+    def __getstate__(self) -> dict:  # a copy opens its own context or window when it renders
+        return {"mode": self.mode, "width": self.width, "height": self.height}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__init__(**state)
+
     def render(self, plant):
         import mujoco
 

@@ -171,6 +171,14 @@ class Simulation:
                 return True
         return False
 
+    # --- copies: everything but the compiled loop, which is bound anew to the copied plant ----
+    def __getstate__(self) -> dict:
+        return {k: v for k, v in self.__dict__.items() if k != "_fast"}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._fast = self._fast_loop()
+
     def record_torques(self, on: bool = True) -> list | None:
         """From now on keep every tick's torques (physical order) in the list returned."""
         self._tau_log = [] if on else None

@@ -121,6 +121,10 @@ class Terrain:
 def _validate(segments: Iterable[Sequence[float]]) -> tuple[tuple[float, float], ...]:
     if isinstance(segments, Terrain):
         return segments.segments
+    if isinstance(segments, (str, bytes)):
+        raise ValueError(f"terrain must be a list of (x_start_m, angle_deg) pairs, got the string "
+                         f"{segments!r} (on the command line, --terrain takes "
+                         f"\"x_start:angle_deg,...\"; in Python, e.g. [(0.22, 7.18)])")
     try:
         items = list(segments)
     except TypeError:

@@ -351,3 +351,34 @@ def test_the_environment_page_is_the_docstring_rendered():
     from biped_slope_env.reference import environment_markdown
 
     assert (ROOT / "docs" / "environment.md").read_text() == environment_markdown()
+
+
+@pytest.mark.parametrize("how", ["pickle", "deepcopy", "cloudpickle"])
+def test_a_copied_env_steps_bit_identically_to_the_original(how):
+    import copy
+    import pickle
+
+    import cloudpickle
+
+    env = gym.make("BipedSlope-v0", step_period_s=(1.0, 3.0), payload_kg=(0, 5),
+                   encoder_noise_rad=0.002, controller_obs=True, step_obs=True)
+    env.reset(seed=3)
+    rng = np.random.default_rng(0)
+    for a in rng.uniform(-1, 1, (20, 6)):
+        env.step(a)
+    copied = {"pickle": lambda e: pickle.loads(pickle.dumps(e)), "deepcopy": copy.deepcopy,
+              "cloudpickle": lambda e: cloudpickle.loads(cloudpickle.dumps(e))}[how](env)
+    actions = rng.uniform(-1, 1, (40, 6))
+
+    def walk(e):
+        out = []
+        for a in actions:
+            obs, r, term, trunc, info = e.step(a)
+            out.append((obs.tobytes(), r, term, trunc, info["distance_m"], info["time_s"]))
+            if term or trunc:
+                break
+        return out
+
+    original = walk(env)  # first: a copy sharing any state with it would then diverge
+    assert walk(copied) == original
+    assert np.array_equal(env.reset(seed=5)[0], copied.reset(seed=5)[0])

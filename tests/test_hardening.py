@@ -84,6 +84,24 @@ def test_bad_parameters_and_terrain_fail_before_the_physics(env):
         env.reset(options={"conditions": {"patch_friction": -0.2}})
 
 
+def test_options_and_ranges_name_what_is_wrong(env):
+    """A misspelt option raises and lists the keys (it would otherwise walk a random ground);
+    a reversed range says it is reversed; a string is not taken for a list of segments."""
+    with pytest.raises(ValueError, match=r"unknown key\(s\) \['terain'\]; the keys are "
+                                         r"terrain, conditions"):
+        env.reset(options={"terain": [(0.22, 7.18)]})
+    with pytest.raises(ValueError, match="options\\['conditions'\\]"):
+        env.reset(options={"conditions": [("payload_kg", 3.0)]})
+    with pytest.raises(ValueError, match="unknown condition 'payload'"):
+        env.reset(options={"conditions": {"payload": 3.0}})
+    with pytest.raises(ValueError, match=r"reversed \(low 5 > high 0\); give it as \(0, 5\)"):
+        gym.make("BipedSlope-v0", payload_kg=(5, 0))
+    with pytest.raises(ValueError, match="got the string 'abc'"):
+        env.reset(options={"terrain": "abc"})
+    with pytest.raises(ValueError, match="unknown argument"):
+        gym.make("BipedSlope-v0", terain="paper")
+
+
 def _inject_nan(e):
     e.unwrapped.sim.plant.data.qvel[4] = np.nan
 

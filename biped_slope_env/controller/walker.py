@@ -71,6 +71,7 @@ class Walker:
                  dob_inertia_scale: float = 1.0) -> None:
         compile_notice()
         self.params = params
+        self._scales = (model_mass_scale, dob_inertia_scale)
         self.model = ChainModel(params.robot, mass_scale=model_mass_scale)
         r, g, dt = params.robot, params.gait, params.sim.dt_s
         incl_n = max(1, int(round(gait.INCL_WINDOW_S / (gait.INCL_EVERY * dt))))
@@ -100,6 +101,16 @@ class Walker:
             w.cfg[Cfg[name]] = value
         self.set_gains(params.gains)
         self.reset(np.zeros(6), np.zeros(6))
+
+    # --- copies: the workspace, the records and the gains; the views rebuilt over the copy ----
+    def __getstate__(self) -> dict:
+        return {"params": self.params, "scales": self._scales, "ws": self._ws.copy(),
+                "records": self.records, "gains": self.gains}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__init__(state["params"], *state["scales"])
+        self._ws[:] = state["ws"]  # every belief and the observers' state, bit for bit
+        self.records, self.gains = state["records"], state["gains"]
 
     # --- configuration ---------------------------------------------------------------------
     def set_gains(self, gains: Gains) -> None:
