@@ -331,6 +331,11 @@ class BipedSlopeEnv(gym.Env):
 
     # --- the step ---------------------------------------------------------------------------
     def _check_action(self, action) -> np.ndarray:
+        if (type(action) is np.ndarray and action.shape == (6,)
+                and action.dtype in (np.float32, np.float64)
+                and np.isfinite(action).all() and -1.0 <= action.min()
+                and action.max() <= 1.0):  # what a policy gives: nothing to clip or report
+            return action.astype(np.float64)
         a = np.asarray(action)
         if a.shape != (6,):
             raise ValueError(f"action must have shape (6,), got {a.shape}")
@@ -347,8 +352,7 @@ class BipedSlopeEnv(gym.Env):
 
     def _apply_gains(self, a: np.ndarray) -> None:
         k = self._hand * self.gain_ratio ** a
-        w = self.sim.walker
-        w.set_gains(replace(w.params.gains, **dict(zip(GAIN_NAMES, k, strict=True))))
+        self.sim.walker.set_tunable_gains(k)  # GAIN_NAMES are params.TUNABLE_GAINS
         self._gains = k
 
     def _decision_over(self, landed0: int, in_arc0: bool) -> bool:

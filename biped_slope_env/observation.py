@@ -71,6 +71,16 @@ _SLICES = {name: slice(i, i + n) for name, (i, n) in
            (OBSERVATION_STRUCTURE | CONTROLLER_OBSERVATION_STRUCTURE
             | STEP_OBSERVATION_STRUCTURE).items()}
 _CONTACTS = ("flat", "toe", "heel")
+# the base fields' slices, looked up once (write runs once per decision)
+_Q, _QD, _TOUCH, _SUPPORT, _PHASE, _CLOCK, _ALPHA, _GAINS = (_SLICES[name] for name in (
+    "joint_angles_rad", "joint_velocities_rad_s", "touch", "support_leg", "phase",
+    "swing_clock", "slope_estimate_rad", "gains_log_ratio"))
+_PHASE_0 = _PHASE.start
+# tracking_errors() fills these six in its order, laid end to end
+_ERRORS = slice(_SLICES["tip_error_m"].start, _SLICES["foot_error_rad"].stop)
+assert [n for n, _ in OBSERVATION_FIELDS[7:11]] == ["tip_error_m", "cog_error_m",
+                                                     "torso_error_rad", "foot_error_rad"]
+assert _ERRORS.stop - _ERRORS.start == 6
 
 
 def observation_field(obs: np.ndarray, name: str) -> np.ndarray:
@@ -116,21 +126,16 @@ def write(o: np.ndarray, sim, action: np.ndarray, controller_obs: bool,
     """
     w, f = sim.walker, _SLICES
     q, qd, touch = sim.sensor_readings()
-    o[f["joint_angles_rad"]] = q
-    o[f["joint_velocities_rad_s"]] = qd
-    o[f["touch"]] = touch > w.touch_threshold
-    o[f["support_leg"]] = w.support
-    phase = o[f["phase"]]
-    phase[:] = 0.0
-    phase[int(w.phase)] = 1.0
-    o[f["swing_clock"]] = w.swing_clock
-    o[f["slope_estimate_rad"]] = w.alpha
-    e = w.tracking_errors()
-    o[f["tip_error_m"]] = e[0:2]
-    o[f["cog_error_m"]] = e[2:4]
-    o[f["torso_error_rad"]] = e[4]
-    o[f["foot_error_rad"]] = e[5]
-    o[f["gains_log_ratio"]] = action
+    o[_Q] = q
+    o[_QD] = qd
+    o[_TOUCH] = touch > w.touch_threshold
+    o[_SUPPORT] = w.support
+    o[_PHASE] = 0.0
+    o[_PHASE_0 + int(w.phase)] = 1.0
+    o[_CLOCK] = w.swing_clock
+    o[_ALPHA] = w.alpha
+    o[_ERRORS] = w.tracking_errors()  # tip x, y; COG x, y; torso; foot: the fields' order
+    o[_GAINS] = action
     if controller_obs:
         o[f["step_period_s"]] = w.params.gait.T_s
         o[f["dob_disturbance"]] = w.dob.tau_hat / w.dob.limits

@@ -20,21 +20,24 @@ This class allocates the workspace (``gait.WORKSPACE``), fills its configuration
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from enum import IntEnum
 
 import numpy as np
 
-from ..params import Gains, Params
+from ..params import TUNABLE_GAINS, Gains, Params
 from . import compile_notice, gait
 from .command import Const
 from .dob import DisturbanceObserver
-from .gains import write_gains
+from .gains import Gain, write_gains
 from .gait import Cfg, State, gait_tick, start_step, workspace_views
 from .kinematics import PERM, SIGN, ChainModel, ChainState, compute
 from .nullspace import TH3_D, Target
 
 __all__ = ["Walker", "Phase", "StepRecord"]
+
+# the gains block's slots of params.TUNABLE_GAINS, in that order (Walker.set_tunable_gains)
+_TUNABLE_SLOTS = np.array([Gain[name] for name in TUNABLE_GAINS])
 
 
 class Phase(IntEnum):
@@ -105,19 +108,31 @@ class Walker:
     # --- copies: the workspace, the records and the gains; the views rebuilt over the copy ----
     def __getstate__(self) -> dict:
         return {"params": self.params, "scales": self._scales, "ws": self._ws.copy(),
-                "records": self.records, "gains": self.gains}
+                "records": self.records, "gains": self._gains_set}
 
     def __setstate__(self, state: dict) -> None:
         self.__init__(state["params"], *state["scales"])
         self._ws[:] = state["ws"]  # every belief and the observers' state, bit for bit
-        self.records, self.gains = state["records"], state["gains"]
+        self.records, self._gains_set = state["records"], state["gains"]
 
     # --- configuration ---------------------------------------------------------------------
     def set_gains(self, gains: Gains) -> None:
-        """Gains in force from now on (the env changes them once per decision period)."""
-        self.gains = gains
+        """Gains in force from now on."""
+        self._gains_set = gains
         write_gains(self._gains, gains)  # by name: gains.Gain
         self.dob.set_cutoff(gains.dob_cutoff_rad_s)
+
+    def set_tunable_gains(self, values: np.ndarray) -> None:
+        """The gains of ``params.TUNABLE_GAINS`` in force from now on, in that order (positive
+        and finite: the env's decisions, once per decision period, with no ``Gains`` built)."""
+        self._gains[_TUNABLE_SLOTS] = values
+
+    @property
+    def gains(self) -> Gains:
+        """The gains in force."""
+        return replace(self._gains_set, **{name: float(self._gains[slot])
+                                           for name, slot in zip(TUNABLE_GAINS, _TUNABLE_SLOTS,
+                                                                 strict=True)})
 
     def reset(self, q: np.ndarray, qd: np.ndarray, support: int = 1) -> None:
         """Start standing in double support on ground known to be flat (α_s = 0)."""
