@@ -27,8 +27,10 @@ Written to --out (each file atomically): results.json, results.csv and results.m
 rates with intervals, the other metrics with theirs, paired comparisons against the first
 policy, per-cell tables on the stratified suites), episodes.json (every episode), manifest.json
 (command, versions, commit, date), plots (not with --no-plots) and episode.mp4 (--video).
-Progress: a bar on a terminal; in a log file, a line a minute on stderr. Ctrl-C stops the
-workers, keeps the finished episodes in episodes.partial.json, exits 130.
+Progress: a bar on a terminal; in a log file, a line a minute on stderr. Ctrl-C (or SIGTERM)
+stops the workers, keeps the finished episodes in episodes.partial.json and exits 130; the same
+command with --resume runs only the episodes left, with results identical, episode for episode,
+to a walk never interrupted (a resumed --final walk says so in the ledger).
 """
 
 from __future__ import annotations
@@ -56,6 +58,12 @@ from biped_slope_env.benchmark.ledger import (
     read_ledger,
     record_walks,
     start_walks,
+)
+from biped_slope_env.benchmark.partial import (
+    PARTIAL_NAME,
+    load_partial,
+    save_partial,
+    walk_key,
 )
 from biped_slope_env.benchmark.report import git_commit
 from biped_slope_env.benchmark.suites import (
@@ -118,6 +126,10 @@ def parse_args(argv=None):
                     help="write episode.mp4 of the first episode of the first policy "
                          "(headless: set MUJOCO_GL=egl)")
     ap.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    ap.add_argument("--resume", action="store_true",
+                    help="continue the interrupted walk in --out from its episodes.partial.json "
+                         "(the same command otherwise: other policies, episodes or model files "
+                         "are refused)")
     ap.add_argument("--final", action="store_true",
                     help="the policies are final: needed to walk heldout, which is walked once "
                          "per shipped policy (recorded in manifest.json and the ledger)")
@@ -265,22 +277,42 @@ def main(argv=None) -> int:
             print(f"error: --address {args.address}: no Ray cluster there "
                   f"({str(e).splitlines()[0] if str(e) else type(e).__name__})", file=sys.stderr)
             return 2
+    fingerprints = {spec: fp for spec, _, fp in heldout}
+    fingerprints.update({spec: policy_fingerprint(spec) for spec in specs
+                         if spec not in fingerprints})
+    key = walk_key(work, fingerprints)
+    done, resumed_from = {}, None
+    if args.resume:
+        try:
+            done, resumed_from = load_partial(out, key, {i for i, w in enumerate(work) if w[3]})
+        except ValueError as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 2
+        print(f"resuming: {len(done)} of {len(work)} episodes done, {len(work) - len(done)} "
+              "to run", file=sys.stderr)
     commit, started = git_commit(), None  # the code that walks, named before it walks
     if heldout:
-        started = start_walks(args.ledger, _walks(heldout, []), commit=commit, out=str(out))
+        started = start_walks(args.ledger, _walks(heldout, [], resumed_from), commit=commit,
+                              out=str(out))
+    todo = [i for i in range(len(work)) if i not in done]
     with progress_bar(len(work), "episodes") as bar, interrupts_raise():
+        bar.update(len(done))
         try:
-            records = map_jobs(run_job, work, args.workers, progress=bar.update,
-                               address=args.address)
+            for i, rec in zip(todo, map_jobs(run_job, [work[i] for i in todo], args.workers,
+                                             progress=bar.update, address=args.address),
+                              strict=True):
+                done[i] = rec
         except Interrupted as e:
             bar.close()
-            print(f"interrupted: {_save_partial(out, jobs, names, specs, e.done)}",
+            done.update({todo[j]: rec for j, rec in e.done.items()})
+            print(f"interrupted: {_save_partial(out, key, jobs, names, specs, done, started)}",
                   file=sys.stderr)
             if heldout:
-                done = [(jobs[i], rec) for i, rec in e.done.items()]
-                record_walks(args.ledger, _walks(heldout, done), commit=commit,
-                             out=str(out), status="interrupted", started=started)
+                record_walks(args.ledger, _walks(heldout, [(jobs[i], rec) for i, rec in
+                                                           done.items()], resumed_from),
+                             commit=commit, out=str(out), status="interrupted", started=started)
             return 130
+    records = [done[i] for i in range(len(work))]
     out.mkdir(parents=True, exist_ok=True)
     written, rows, per_episode, recorded = [], [], [], {}
     for (p, set_name, _, _), rec in zip(jobs, records, strict=True):
@@ -310,9 +342,11 @@ def main(argv=None) -> int:
     written = write_results(out, rows, per_episode, argv_used, args.seed, written,
                             cluster=cluster) + written
     if heldout:
-        record_walks(args.ledger, _walks(heldout, list(zip(jobs, records, strict=True))),
+        record_walks(args.ledger, _walks(heldout, list(zip(jobs, records, strict=True)),
+                                         resumed_from),
                      commit=commit, out=str(out), status="complete", started=started)
         written += [pathlib.Path(args.ledger), keep_outcomes(args.ledger, per_episode)]
+    (out / PARTIAL_NAME).unlink(missing_ok=True)  # the walk is whole: nothing left to resume
     console.print("wrote " + ", ".join(escape(str(p)) for p in written))
     return 0
 
@@ -330,32 +364,30 @@ def check_ledger(ledger: str, heldout: list[tuple[str, str, str]]) -> None:
                              "per policy")
 
 
-def _walks(heldout, done) -> list[dict]:
+def _walks(heldout, done, resumed_from: str | None = None) -> list[dict]:
     """The ledger's entries of a walk: per policy its heldout episodes run and walked, from
-    ``done``, a list of ((spec, set, index, episode), record)."""
+    ``done``, a list of ((spec, set, index, episode), record); a resumed walk names the date of
+    the interrupted one it continues."""
     out = []
     for spec, name, fingerprint in heldout:
         recs = [rec for (p, s, _, _), rec in done if p == spec and s == "heldout"]
         out.append({"policy": name, "spec": spec, "fingerprint": fingerprint,
-                    "episodes": len(recs), "successes": int(sum(r["success"] for r in recs))})
+                    "episodes": len(recs), "successes": int(sum(r["success"] for r in recs)),
+                    **({"resumed_from": resumed_from} if resumed_from else {})})
     return out
 
 
-def _save_partial(out: pathlib.Path, jobs, names, specs, done: dict) -> str:
-    """The finished episodes of an interrupted run, to ``episodes.partial.json``; what was
+def _save_partial(out: pathlib.Path, key: str, jobs, names, specs, done: dict,
+                  started: str | None) -> str:
+    """The finished episodes of an interrupted walk, to ``episodes.partial.json``; what was
     done, in one line."""
-    import json
-
-    from biped_slope_env.fileio import atomic_write_text
-
     if not done:
         return f"0 of {len(jobs)} episodes done; nothing written"
-    rows = [{"policy": names[specs.index(jobs[i][0])], "slope_set": jobs[i][1],
-             **{k: v for k, v in rec.items() if k not in ("series", "sticks", "frames")}}
-            for i, rec in sorted(done.items())]
-    path = out / "episodes.partial.json"
-    atomic_write_text(path, json.dumps(rows, indent=2))
-    return f"{len(done)} of {len(jobs)} episodes done, written to {path}"
+    rows = {i: {"policy": names[specs.index(jobs[i][0])], "slope_set": jobs[i][1], **rec}
+            for i, rec in done.items()}
+    path = save_partial(out, key, rows, len(jobs), started)
+    return (f"{len(done)} of {len(jobs)} episodes done, written to {path}; the same command "
+            "with --resume runs the rest")
 
 
 def _write_video(path: pathlib.Path, frames, fps: float) -> pathlib.Path:

@@ -393,3 +393,70 @@ def test_evaluate_in_a_log_file_says_how_far_it_is(capsys):
     lines = capsys.readouterr().err.splitlines()
     assert lines[0].startswith("episodes 1/4 (25%)") and "min left" in lines[0]
     assert len(lines) == 3  # none once the walk is done: the results say that
+
+
+def _interrupt_after(monkeypatch, n):
+    """``evaluate.run_job`` raising Ctrl-C at its ``n``-th call (one worker: in this process)."""
+    real, calls = evaluate.run_job, []
+
+    def job(args):
+        calls.append(1)
+        if len(calls) == n:
+            raise KeyboardInterrupt
+        return real(args)
+
+    monkeypatch.setattr(evaluate, "run_job", job)
+    return lambda: monkeypatch.setattr(evaluate, "run_job", real)
+
+
+def test_an_interrupted_walk_resumes_to_the_uninterrupted_result(tmp_path, monkeypatch, capsys):
+    """Interrupted after 4 of 8 episodes, then resumed: the same per-episode records and
+    results as a walk never interrupted (the plotted first episodes included), only the
+    episodes left run; another command is refused in one line."""
+    gains = tmp_path / "a.json"
+    gains.write_text(json.dumps({"action": [0.1, 0, 0, 0, 0, 0]}))
+    args = ["--policy", "baseline", "--policy", f"constant:{gains}", "--slope-set", "downhill",
+            "--episodes", "4", "--steps", "3", "--no-plots"]
+    assert evaluate.main([*args, "--out", str(tmp_path / "whole")]) == 0
+    restore = _interrupt_after(monkeypatch, 5)
+    assert evaluate.main([*args, "--out", str(tmp_path / "cut")]) == 130
+    restore()
+    assert "4 of 8 episodes done" in capsys.readouterr().err
+    assert evaluate.main([*args, "--episodes", "3", "--out", str(tmp_path / "cut"),
+                          "--resume"]) == 2
+    assert "is another walk" in capsys.readouterr().err
+    ran = []
+    real = evaluate.run_job
+    monkeypatch.setattr(evaluate, "run_job", lambda a: ran.append(a) or real(a))
+    assert evaluate.main([*args, "--out", str(tmp_path / "cut"), "--resume"]) == 0
+    assert len(ran) == 4 and "resuming: 4 of 8 episodes done" in capsys.readouterr().err
+    assert not (tmp_path / "cut" / "episodes.partial.json").exists()  # nothing left to resume
+    whole, cut = (json.loads((tmp_path / d / "episodes.json").read_text())
+                  for d in ("whole", "cut"))
+    assert cut == whole
+    assert (tmp_path / "cut" / "results.json").read_text() == (
+        tmp_path / "whole" / "results.json").read_text()
+    assert evaluate.main([*args, "--out", str(tmp_path / "none"), "--resume"]) == 2
+    assert "no interrupted walk" in capsys.readouterr().err
+
+
+def test_a_resumed_final_walk_is_recorded_as_resumed(tmp_path, monkeypatch, capsys):
+    from biped_slope_env.benchmark.stratified import heldout_suite
+
+    twin = heldout_suite(seed=59_000)[:4]  # the twin of heldout stands in for it
+    real_suite = evaluate.suite
+    monkeypatch.setattr(evaluate, "suite", lambda name, *a, **k: twin if name == "heldout"
+                        else real_suite(name, *a, **k))
+    ledger = tmp_path / "ledger.json"
+    args = ["--policy", "baseline", "--slope-set", "heldout", "--final", "--no-plots",
+            "--ledger", str(ledger), "--out", str(tmp_path / "r")]
+    restore = _interrupt_after(monkeypatch, 3)
+    assert evaluate.main(args) == 130
+    restore()
+    (cut,) = json.loads(ledger.read_text())
+    assert (cut["status"], cut["episodes"]) == ("interrupted", 2)
+    assert evaluate.main([*args, "--resume"]) == 0
+    first, resumed = json.loads(ledger.read_text())
+    assert first == cut
+    assert (resumed["status"], resumed["episodes"]) == ("complete", 4)
+    assert resumed["resumed_from"] == cut["started"]
