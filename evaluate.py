@@ -41,7 +41,14 @@ import sys
 
 import numpy as np
 
-from agents.policies import PolicyError, expand_specs, policy_fingerprint, policy_name, run_job
+from agents.policies import (
+    PolicyError,
+    expand_specs,
+    policy_fingerprint,
+    policy_name,
+    run_job,
+    what_walks,
+)
 from biped_slope_env.benchmark import (
     EpisodeSpec,
     add_paired,
@@ -257,7 +264,8 @@ def main(argv=None) -> int:
     except (PolicyError, ValueError, RuntimeError) as e:
         print(f"error: {e}", file=sys.stderr)  # one line, unwrapped
         return 2
-    for line in course_warnings(args) + fixed_suite_warnings(args):
+    walks = [line for line in map(what_walks, specs) if line]
+    for line in walks + course_warnings(args) + fixed_suite_warnings(args):
         print(line, file=sys.stderr)
     compile_notice()
     jobs = [(p, set_name, i, ep) for p in specs for set_name, eps in sets

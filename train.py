@@ -355,7 +355,9 @@ def _train(args, argv, run: dict) -> int:
                                                 save_replay_buffer=not on_policy),
                  eval_cb, shares_cb]
     callbacks += [build([pair]) for pair in cfg["callback"]]
-    if not bar and not args.no_progress:  # a log file, CI, nohup: a line every so often
+    if bar:
+        callbacks.append(cbs.progress_bar_callback(model.num_timesteps + to_run))
+    elif not args.no_progress:  # a log file, CI, nohup: a line every so often
         callbacks.append(cbs.progress_log_callback(args.log_every_s, eval_cb,
                                                    model.num_timesteps + to_run))
     config = {
@@ -383,7 +385,7 @@ def _train(args, argv, run: dict) -> int:
     interrupted = False
     try:
         if to_run > 0:
-            model.learn(to_run, callback=CallbackList(callbacks), progress_bar=bar,
+            model.learn(to_run, callback=CallbackList(callbacks), progress_bar=False,
                         reset_num_timesteps=not args.resume, tb_log_name=cfg["algo"])
     except KeyboardInterrupt:
         interrupted = True
@@ -402,21 +404,12 @@ def _train(args, argv, run: dict) -> int:
         except (EOFError, BrokenPipeError, ConnectionError, OSError):
             pass  # workers already gone after a Ctrl-C: nothing left to save there
     print(f"saved {out / 'model.zip'} at {model.num_timesteps:,} steps "
-          f"({summary['fps']:.1f} steps/s){_shares_text(summary['time_shares'])}")
+          f"({summary['fps']:.1f} steps/s){cbs.shares_text(summary['time_shares'])}")
+    if not (out / "best_model.zip").exists():
+        print(f"no best model yet: no selection has run in {model.num_timesteps:,} steps "
+              f"(one runs every {run['eval_freq']:,}); evaluate.py --policy {out} walks "
+              f"{out / 'model.zip'}")
     return 130 if interrupted else 0
-
-
-def _shares_text(sh: dict) -> str:
-    if sh["rollout_s"] <= 0 or not sh["wall_s"]:
-        return ""
-    parts = [f"simulation {sh['env_s']:.0f} s", f"evaluations {sh['eval_s']:.0f} s",
-             f"updates {sh['update_s']:.0f} s"]
-    if sh["glue_s"] is not None:
-        parts.append(f"the rest {sh['glue_s']:.0f} s")
-    share = sh["learner_share"]
-    return (f"; of {sh['wall_s']:.0f} s: " + ", ".join(parts)
-            + (f" (everything but the simulation: {100 * share:.0f}%)" if share is not None
-               else ""))
 
 
 def _plain(obj):

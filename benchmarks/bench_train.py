@@ -78,7 +78,8 @@ def table(rows: dict[str, dict]) -> str:
             return f"{100 * v / wall:.1f}%"
 
         lines.append(f"| {name} | {r['decisions']:,} | {r['decisions'] / wall:.1f} | "
-                     f"{r['ticks'] / wall:,.0f} | {pct(r['env_s'])} | {pct(r['update_s'])} | "
+                     f"{r['ticks'] / wall:,.0f} | {pct(r.get('sim_s', r['env_s']))} | "
+                     f"{pct(r['update_s'])} | "
                      f"{pct(r['eval_s'])} | {pct(r['glue_s'])} | "
                      f"**{100 * r['learner_share']:.1f}%** |")
     return "\n".join(lines)

@@ -238,15 +238,19 @@ def test_interrupted_training_saves_and_resumes_to_the_total(tmp_path):
                 proc.wait()
 
 
-def test_a_run_stopped_before_its_first_rollout_claims_no_shares():
-    import train
+def test_time_shares_add_up_to_the_wall_time_with_two_envs():
+    from agents.training.callbacks import shares_text
 
-    none = dict(wall_s=3.0, env_s=0.0, eval_s=0.0, update_s=0.0, glue_s=0.0, rollout_s=0.0,
-                learner_share=1.0)
-    assert train._shares_text(none) == ""
-    some = {**none, "env_s": 9.0, "rollout_s": 9.5, "update_s": 0.5, "glue_s": 0.5,
-            "wall_s": 10.0, "learner_share": 0.1}
-    assert "simulation 9 s" in train._shares_text(some) and "10%" in train._shares_text(some)
+    none = dict(wall_s=3.0, sim_s=0.0, env_s=0.0, n_envs=1, eval_s=0.0, update_s=0.0,
+                glue_s=3.0, rollout_s=0.0, learner_share=1.0)
+    assert shares_text(none) == ""  # stopped before its first rollout: it claims nothing
+    # two envs, 43 env-seconds of simulation in a run of 31 s: 21.5 s of its wall time
+    two = {**none, "wall_s": 31.0, "sim_s": 21.5, "env_s": 43.0, "n_envs": 2, "eval_s": 3.0,
+           "update_s": 1.5, "glue_s": 5.0, "rollout_s": 29.0}
+    assert shares_text(two) == (
+        "; of 31.0 s: simulation 21.5 s (69%), evaluations 3.0 s (10%), updates 1.5 s (5%), "
+        "the rest 5.0 s (16%); the simulation is 43.0 env-seconds over 2 envs stepping side "
+        "by side")
 
 
 def _descendants(pid: int) -> set[int]:

@@ -459,3 +459,18 @@ def test_model_selection_takes_success_before_return(monkeypatch):
         cb._on_step()
     assert kept == [1, 2]  # the first, then the all-success one; never the high-return third
     assert cb.best_key == (1.0, 10.0)
+
+
+def test_a_run_without_a_selection_says_so_and_evaluate_names_the_file_it_walks(
+        tiny_config, tmp_path, capsys):
+    out = tmp_path / "short"
+    assert train.main(["--timesteps", "64", "--n-envs", "1", "--seed", "0", "--out", str(out),
+                       "--config", str(tiny_config), "--eval-freq", "1000",
+                       "--checkpoint-freq", "1000", "--no-progress"]) == 0
+    said = capsys.readouterr().out
+    assert not (out / "best_model.zip").exists()
+    assert "no best model yet: no selection has run in 64 steps (one runs every 1,000)" in said
+    assert evaluate.main(["--policy", str(out), "--slope-set", "paper", "--episodes", "1",
+                          "--steps", "1", "--out", str(tmp_path / "res"), "--no-plots"]) == 0
+    assert (f"--policy {out} walks {out / 'model.zip'} (its last save: the run has no "
+            "best_model.zip") in capsys.readouterr().err

@@ -27,7 +27,8 @@ from .gains import load_gains
 from .sb3 import PolicyError, SB3Policy
 from .schedule import SchedulePolicy
 
-__all__ = ["load_policy", "policy_name", "policy_fingerprint", "run_job", "PolicyError",
+__all__ = ["load_policy", "policy_name", "policy_fingerprint", "what_walks", "run_job",
+           "PolicyError",
            "expand_specs", "load_gains", "BaselinePolicy", "ConstantPolicy", "SchedulePolicy",
            "SB3Policy"]
 
@@ -63,6 +64,17 @@ def load_policy(spec: str):
 
 def policy_name(spec: str) -> str:
     return load_policy(spec).name
+
+
+def what_walks(spec: str) -> str | None:
+    """For a run folder, one line saying which of its files walks (None for other specs)."""
+    if not pathlib.Path(spec).is_dir():
+        return None
+    policy = load_policy(spec)
+    model = pathlib.Path(policy.files[0])
+    why = ("the best on the run's selection suites" if model.name == "best_model.zip" else
+           "its last save: the run has no best_model.zip, no selection has run yet")
+    return f"--policy {spec} walks {model} ({why})"
 
 
 def policy_fingerprint(spec: str) -> str:

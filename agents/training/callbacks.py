@@ -98,17 +98,19 @@ def success_first_eval_callback(eval_env, n_eval_episodes: int, eval_freq: int, 
 
 
 def time_shares_callback(eval_cb):
-    """Where a run's wall time goes, measured as it runs:
+    """Where a run's wall time goes, measured as it runs; the parts add up to the wall time:
 
-    - ``env_s``: inside the training envs' ``step`` and ``reset`` (the simulation; read from
-      each env's ``SimClock``, summed over envs);
+    - ``sim_s``: the training envs' simulation, in wall time: the time inside their ``step``
+      and ``reset`` (each env's ``SimClock``) summed over the envs and divided by their number
+      (with ``n_envs`` > 1 they step side by side, in processes of their own); ``env_s`` is the
+      sum itself, in env-seconds;
     - ``eval_s``: the evaluations (``eval_cb``), their simulation included;
     - ``update_s``: between rollouts, the learner's own work (gradient updates, logging);
-    - ``glue_s``: the rest of the rollouts (forward passes, normalization, buffers, callbacks),
-      known exactly when the training env runs in this process (one env).
+    - ``glue_s``: the rest: forward passes, normalisation, buffers, callbacks, waiting for the
+      slowest env, start-up.
 
     ``shares()`` gives them with ``learner_share``, the fraction of the wall time that is not
-    the training envs' simulation."""
+    the training envs' simulation (``1 - sim_s / wall_s``)."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     class TimeShares(BaseCallback):
@@ -157,14 +159,54 @@ def time_shares_callback(eval_cb):
         def shares(self) -> dict:
             wall = (time.perf_counter() - self._t0) if self._t0 is not None else 0.0
             n_envs = self.training_env.num_envs if self.training_env is not None else 1
-            glue = self.rollout_s - eval_cb.eval_s - self.env_s if n_envs == 1 else None
-            return dict(wall_s=wall, env_s=self.env_s, eval_s=eval_cb.eval_s,
-                        update_s=self.update_s, glue_s=glue, rollout_s=self.rollout_s,
+            sim = self.env_s / n_envs
+            return dict(wall_s=wall, sim_s=sim, env_s=self.env_s, n_envs=n_envs,
+                        eval_s=eval_cb.eval_s, update_s=self.update_s,
+                        glue_s=wall - sim - eval_cb.eval_s - self.update_s,
+                        rollout_s=self.rollout_s,
                         decisions=self.num_timesteps - (self._steps0 or 0), ticks=self.ticks,
-                        learner_share=(1.0 - self.env_s / wall) if wall > 0 and n_envs == 1
-                        else None)
+                        learner_share=(1.0 - sim / wall) if wall > 0 else None)
 
     return TimeShares()
+
+
+def shares_text(sh: dict) -> str:
+    """``time_shares_callback``'s shares as the end of ``train.py``'s last line (empty before
+    the first rollout): seconds to one decimal and their percentages, adding up to the wall."""
+    wall = sh["wall_s"]
+    if sh["rollout_s"] <= 0 or not wall:
+        return ""
+    parts = [("simulation", sh["sim_s"]), ("evaluations", sh["eval_s"]),
+             ("updates", sh["update_s"]), ("the rest", sh["glue_s"])]
+    text = ", ".join(f"{name} {v:.1f} s ({100 * v / wall:.0f}%)" for name, v in parts)
+    envs = sh.get("n_envs", 1)
+    per_env = (f"; the simulation is {sh['env_s']:.1f} env-seconds over {envs} envs stepping "
+               "side by side" if envs > 1 else "")
+    return f"; of {wall:.1f} s: {text}{per_env}"
+
+
+def progress_bar_callback(total: int):
+    """A tqdm bar of the steps run toward ``total`` (on a terminal), closed when training ends,
+    so that nothing redraws it after the run's last line."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class ProgressBar(BaseCallback):
+        def _on_training_start(self) -> None:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, initial=self.num_timesteps, unit="steps",
+                            dynamic_ncols=True)
+            self._seen = self.num_timesteps
+
+        def _on_step(self) -> bool:
+            self.bar.update(self.num_timesteps - self._seen)
+            self._seen = self.num_timesteps
+            return True
+
+        def _on_training_end(self) -> None:
+            self.bar.close()
+
+    return ProgressBar()
 
 
 def progress_log_callback(every_s: float, eval_cb, total: int):
