@@ -90,29 +90,34 @@ class BipedSlopeEnv(gym.Env):
     infinite entries raise ``ValueError`` naming the entry; a wrong shape raises ``ValueError``.
 
     ## Observation space
-    ``Box(-inf, inf, (35,), float32)``: only what the robot knows (encoders, touch sensors, its
+    ``Box(low, high, (35,), float32)``: only what the robot knows (encoders, touch sensors, its
     gait state, its own estimate and tracking errors, the gains in force); never the true slope
-    or the simulator's world state. Layout in ``OBSERVATION_STRUCTURE``:
+    or the simulator's world state. Layout in ``OBSERVATION_STRUCTURE``; every bound is finite
+    (``observation.OBSERVATION_BOUNDS``) and the observation is clipped to it:
 
-    | indices | what | unit |
-    |---|---|---|
-    | 0-5 | joint angles (L hip, knee, ankle, R hip, knee, ankle) | rad |
-    | 6-11 | joint velocities | rad/s |
-    | 12-15 | touch sensors on (L toe, L heel, R toe, R heel) | 0/1 |
-    | 16 | support leg (0 left, 1 right) | |
-    | 17-20 | phase one-hot (settle, swing, arc, double support) | |
-    | 21 | swing clock, time into the swing / T | |
-    | 22 | slope estimate of the support plane | rad |
-    | 23-24 | swing-tip error, reference - response (x, y) | m |
-    | 25-26 | COG error, target - response (x, y) | m |
-    | 27 | torso angle error θ3^d - θ3 | rad |
-    | 28 | swing-foot angle error θ6^d - θ6 | rad |
-    | 29-34 | gains in force, log_r(gain / hand-tuned) | |
+    | indices | what | unit | bounds |
+    |---|---|---|---|
+    | 0-5 | joint angles (L hip, knee, ankle, R hip, knee, ankle) | rad | ±2π |
+    | 6-11 | joint velocities | rad/s | ±50 |
+    | 12-15 | touch sensors on (L toe, L heel, R toe, R heel) | 0/1 | [0, 1] |
+    | 16 | support leg (0 left, 1 right) | | [0, 1] |
+    | 17-20 | phase one-hot (settle, swing, arc, double support) | | [0, 1] |
+    | 21 | swing clock, time into the swing / T | | [0, 10] |
+    | 22 | slope estimate of the support plane | rad | ±π/2 |
+    | 23-24 | swing-tip error, reference - response (x, y) | m | ±1 |
+    | 25-26 | COG error, target - response (x, y) | m | ±1 |
+    | 27 | torso angle error θ3^d - θ3 | rad | ±π |
+    | 28 | swing-foot angle error θ6^d - θ6 | rad | ±π |
+    | 29-34 | gains in force, log_r(gain / hand-tuned) | | [-1, 1] |
 
-    With ``controller_obs=True`` (``Box(-inf, inf, (42,))``), two things the controller itself
-    knows are appended (``CONTROLLER_OBSERVATION_STRUCTURE``): its gait period T [s] (35), and
-    its six disturbance observers' estimates τ̂ over the torque limits (36-41, physical order),
-    which carry the load of a payload or a slope.
+    The hinges have no stops and the velocities no hard limit: there the bound lies far beyond
+    what a walk reaches before it falls (on random gains over the training distribution the
+    joints stay within 2.4 rad and their velocities within 10 rad/s).
+
+    With ``controller_obs=True`` (``Box(low, high, (42,))``), two things the controller itself
+    knows are appended (``CONTROLLER_OBSERVATION_STRUCTURE``): its gait period T [s] (35, within
+    [0.8, 5]), and its six disturbance observers' estimates τ̂ over the torque limits (36-41,
+    physical order, ±20), which carry the load of a payload or a slope.
 
     ## Rewards
     The sum of the terms below (weights in ``reward_weights``), each returned in ``info`` as
@@ -277,7 +282,8 @@ class BipedSlopeEnv(gym.Env):
         self.terminate_on_success = terminate_on_success
         n_obs = observation.observation_size(controller_obs, step_obs)
         self.action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
-        self.observation_space = spaces.Box(-np.inf, np.inf, (n_obs,), np.float32)
+        low, high = observation.observation_bounds(controller_obs, step_obs)
+        self.observation_space = spaces.Box(low, high, (n_obs,), np.float32)
         self._hand = np.array([getattr(params.gains, n) for n in GAIN_NAMES])
         self.sim = Simulation(params)
         self._pictures = None if render_mode is None else Renderer(render_mode, width, height)

@@ -19,7 +19,8 @@ from .params import TUNABLE_GAINS
 __all__ = ["OBSERVATION_FIELDS", "CONTROLLER_OBSERVATION_FIELDS", "STEP_OBSERVATION_FIELDS",
            "OBSERVATION_STRUCTURE", "CONTROLLER_OBSERVATION_STRUCTURE",
            "STEP_OBSERVATION_STRUCTURE", "OBS_SIZE", "CONTROLLER_OBS_SIZE", "STEP_OBS_SIZE",
-           "observation_field", "observation_size", "StepSummary", "write"]
+           "OBSERVATION_BOUNDS", "observation_field", "observation_size", "observation_bounds",
+           "StepSummary", "write"]
 
 
 def _layout(fields: tuple[tuple[str, int], ...], start: int = 0) -> dict[str, tuple[int, int]]:
@@ -71,6 +72,42 @@ _SLICES = {name: slice(i, i + n) for name, (i, n) in
            (OBSERVATION_STRUCTURE | CONTROLLER_OBSERVATION_STRUCTURE
             | STEP_OBSERVATION_STRUCTURE).items()}
 _CONTACTS = ("flat", "toe", "heel")
+_TURN = 2.0 * math.pi
+# every field's bounds (low, high): the observation space's, and ``write`` clips to them. Where
+# the quantity is bounded by what it is (flags, one-hots, ratios, the gait period's allowed
+# range, angles of a plane) that bound; where only the walk bounds it (the hinges have no stops,
+# the velocities and the DOB's estimates no hard limit), a bound far beyond what any walk
+# reaches before it falls (on random gains over the training distribution the joints stay within
+# 2.4 rad, their velocities within 10 rad/s, the DOB's estimates within 3.5 torque limits)
+OBSERVATION_BOUNDS = {
+    "joint_angles_rad": (-_TURN, _TURN),  # a full turn either way
+    "joint_velocities_rad_s": (-50.0, 50.0),
+    "touch": (0.0, 1.0),
+    "support_leg": (0.0, 1.0),
+    "phase": (0.0, 1.0),
+    "swing_clock": (0.0, 10.0),  # a swing held for ten gait periods ends the episode's time
+    "slope_estimate_rad": (-0.5 * math.pi, 0.5 * math.pi),  # a plane's inclination
+    "tip_error_m": (-1.0, 1.0),  # twice the leg's length
+    "cog_error_m": (-1.0, 1.0),
+    "torso_error_rad": (-math.pi, math.pi),
+    "foot_error_rad": (-math.pi, math.pi),
+    "gains_log_ratio": (-1.0, 1.0),  # the action's range
+    "step_period_s": (0.8, 5.0),  # conditions.CONDITIONS["step_period_s"]
+    "dob_disturbance": (-20.0, 20.0),
+    "last_contact": (0.0, 1.0),
+    "last_arc_blocked": (0.0, 1.0),
+    "last_replaced": (0.0, 1.0),
+    "estimate_change_rad": (-math.pi, math.pi),
+    "step_torso_rms_rad": (0.0, math.pi),
+    "step_cog_rms_m": (0.0, 1.0),
+    "step_dob_mean": (-20.0, 20.0),
+    "course_progress": (0.0, 2.0),  # steps landed / course steps (the course ends at 1)
+}
+_ALL_FIELDS = OBSERVATION_FIELDS + CONTROLLER_OBSERVATION_FIELDS + STEP_OBSERVATION_FIELDS
+assert list(OBSERVATION_BOUNDS) == [name for name, _ in _ALL_FIELDS], "a field without bounds"
+_LOW = np.concatenate([np.full(n, OBSERVATION_BOUNDS[name][0]) for name, n in _ALL_FIELDS])
+_HIGH = np.concatenate([np.full(n, OBSERVATION_BOUNDS[name][1]) for name, n in _ALL_FIELDS])
+_LOW_32, _HIGH_32 = _LOW.astype(np.float32), _HIGH.astype(np.float32)  # what write clips to
 # the base fields' slices, looked up once (write runs once per decision)
 _Q, _QD, _TOUCH, _SUPPORT, _PHASE, _CLOCK, _ALPHA, _GAINS = (_SLICES[name] for name in (
     "joint_angles_rad", "joint_velocities_rad_s", "touch", "support_leg", "phase",
@@ -90,6 +127,12 @@ def observation_field(obs: np.ndarray, name: str) -> np.ndarray:
 
 def observation_size(controller_obs: bool, step_obs: bool) -> int:
     return STEP_OBS_SIZE if step_obs else CONTROLLER_OBS_SIZE if controller_obs else OBS_SIZE
+
+
+def observation_bounds(controller_obs: bool, step_obs: bool) -> tuple[np.ndarray, np.ndarray]:
+    """The observation space's low and high (float32) for these settings."""
+    n = observation_size(controller_obs, step_obs)
+    return _LOW[:n].astype(np.float32), _HIGH[:n].astype(np.float32)
 
 
 class StepSummary:
@@ -155,4 +198,6 @@ def write(o: np.ndarray, sim, action: np.ndarray, controller_obs: bool,
         o[f["course_progress"]] = len(w.records) / course_steps
     if not np.all(np.isfinite(o)):
         np.nan_to_num(o, copy=False, nan=0.0, posinf=0.0, neginf=0.0)
+    n = o.size
+    np.clip(o, _LOW_32[:n], _HIGH_32[:n], out=o)
     return o.copy()

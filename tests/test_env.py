@@ -46,12 +46,17 @@ def test_registration_both_ways():
 def test_gymnasium_and_sb3_checkers_pass():
     """Both checkers, as the README runs them: Gymnasium's with its render check too (headless,
     the env offers only the render modes this machine can draw: rgb_array with EGL)."""
+    import warnings
+
     from stable_baselines3.common.env_checker import check_env as sb3_check
 
-    with pytest.warns(UserWarning, match="infinity") as record:
-        check_env(gym.make("BipedSlope-v0").unwrapped)
-    assert all("infinity" in str(w.message) for w in record)
-    sb3_check(gym.make("BipedSlope-v0").unwrapped, warn=True)
+    for kwargs in ({}, {"controller_obs": True, "step_obs": True}):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # any warning of either checker fails the test
+            check_env(gym.make("BipedSlope-v0", **kwargs).unwrapped)
+            sb3_check(gym.make("BipedSlope-v0", **kwargs).unwrapped, warn=True)
+        space = gym.make("BipedSlope-v0", **kwargs).observation_space
+        assert np.all(np.isfinite(space.low)) and np.all(np.isfinite(space.high))
 
 
 def test_zero_action_is_exactly_the_standalone_controller():
