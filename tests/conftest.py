@@ -38,6 +38,7 @@ def _no_mujoco_log_file() -> None:
 
 def pytest_configure(config):
     _no_mujoco_log_file()
+
     if not hasattr(config, "workerinput"):  # the main process, before any pytest-xdist worker
         Simulation(DEFAULT_PARAMS).run(1)  # compile the controller once (numba caches it)
 
@@ -60,3 +61,16 @@ def paper_run():
 @pytest.fixture(scope="session")
 def flat_run():
     return walk((), 10)
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _sb3_logs_in_pytests_folder(tmp_path_factory):
+    """SB3 makes a log folder per run (by default /tmp/SB3-<date>): the tests' go into pytest's
+    own temporary folder (the runs they start as commands inherit it)."""
+    saved = os.environ.get("SB3_LOGDIR")
+    os.environ["SB3_LOGDIR"] = str(tmp_path_factory.mktemp("sb3-logs"))
+    yield
+    if saved is None:
+        os.environ.pop("SB3_LOGDIR", None)
+    else:
+        os.environ["SB3_LOGDIR"] = saved

@@ -54,8 +54,12 @@ def two_nodes():
     procs = []
     # Ray 2.61 and later authenticate every cluster by a shared token: one for this cluster,
     # given to its nodes and to this process (ray.init, and the commands the tests start)
-    saved = {k: os.environ.get(k) for k in ("RAY_AUTH_TOKEN", "RAY_USAGE_STATS_ENABLED")}
-    os.environ.update(RAY_AUTH_TOKEN=secrets.token_hex(32), RAY_USAGE_STATS_ENABLED="0")
+    saved = {k: os.environ.get(k) for k in ("RAY_AUTH_TOKEN", "RAY_USAGE_STATS_ENABLED",
+                                            "RAY_TMPDIR")}
+    # and every Ray process of the test (nodes, driver, workers) writes into ``temp`` alone
+    os.environ.update(RAY_AUTH_TOKEN=secrets.token_hex(32), RAY_USAGE_STATS_ENABLED="0",
+                      RAY_TMPDIR=temp)
+    before = set(pathlib.Path(tempfile.gettempdir()).iterdir())
     env = dict(os.environ)
     try:
         procs.append(subprocess.Popen(
@@ -92,6 +96,9 @@ def two_nodes():
                 os.environ.pop(k, None)
             else:
                 os.environ[k] = v
+    left = [str(p) for p in set(pathlib.Path(tempfile.gettempdir()).iterdir()) - before
+            if p.name.startswith(("ray", "session_"))]  # Ray's (pymp-* go with this process)
+    assert not left, f"the cluster left {sorted(left)} in /tmp"
 
 
 def evaluate_excludes() -> list[str]:
