@@ -72,7 +72,7 @@ from biped_slope_env.benchmark.partial import (
     save_partial,
     walk_key,
 )
-from biped_slope_env.benchmark.report import git_commit
+from biped_slope_env.benchmark.report import git_commit, plural
 from biped_slope_env.benchmark.suites import (
     STRATIFIED,
     course_reach_m,
@@ -100,8 +100,9 @@ def parse_args(argv=None):
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--policy", action="append", default=None,
-                    help="baseline, constant:PATH or an SB3 run folder / model .zip (repeatable; "
-                         "default: baseline)")
+                    help="baseline, constant:PATH, schedule:PATH, a train.py run folder or SB3 "
+                         "model .zip, or sweep:DIR (every trial of a sweep); repeatable, the "
+                         "first is compared with every other (default: baseline)")
     ap.add_argument("--slope-set", action="append", default=None,
                     help="a named slope set (repeatable; default: paper)")
     ap.add_argument("--terrain", action="append", default=None,
@@ -341,7 +342,7 @@ def main(argv=None) -> int:
         row["records"] = [e for e in per_episode
                           if e["policy"] == row["policy"] and e["slope_set"] == row["slope_set"]]
     add_paired(rows)
-    console.print(console_table(rows, f"{len(per_episode)} episodes, seed {args.seed}"))
+    console.print(console_table(rows, f"{plural(len(per_episode), 'episode')}, seed {args.seed}"))
     if not args.no_plots:
         from biped_slope_env import eval_plots
 
@@ -401,8 +402,11 @@ def _save_partial(out: pathlib.Path, key: str, jobs, names, specs, done: dict,
 def _write_video(path: pathlib.Path, frames, fps: float) -> pathlib.Path:
     import imageio.v2 as imageio
 
+    # H.264 in yuv420p wants even sizes: cropped to them here, so that imageio does not resize
+    # each frame to its macro block (and warn about it)
+    frames = [f[: f.shape[0] // 2 * 2, : f.shape[1] // 2 * 2] for f in frames]
     with atomic_path(path, suffix=".mp4") as tmp:
-        imageio.mimsave(tmp, frames, fps=fps)
+        imageio.mimsave(tmp, frames, fps=fps, macro_block_size=1)
     return path
 
 

@@ -179,7 +179,10 @@ def parse_args(argv=None):
     ap.add_argument("--n-envs", type=int, default=1, help="envs per trial (default: 1)")
     ap.add_argument("--action-offset", default=None, metavar="GAINS_JSON",
                     help="train.py's --action-offset: every trial a residual around it")
-    ap.add_argument("--cpus-per-trial", type=float, default=1.0)
+    ap.add_argument("--cpus-per-trial", type=float, default=1.0,
+                    help="CPUs Ray reserves for each trial: as many trials run side by side as "
+                         "the machine (or cluster) has CPUs over this; raise it with n_envs > 1 "
+                         "(default: %(default)s)")
     ap.add_argument("--address", default=None,
                     help="a Ray cluster's address (default: start Ray on this machine)")
     ap.add_argument("--resume", action="store_true", help="continue the sweep in --out")

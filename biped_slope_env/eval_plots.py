@@ -17,7 +17,9 @@ from .params import DEFAULT_PARAMS  # noqa: E402
 from .plots import stick_diagram  # noqa: E402
 from .run import EpisodeLog  # noqa: E402
 
-__all__ = ["write_all", "comparison_chart"]
+__all__ = ["write_all", "comparison_chart", "ground_text"]
+
+STICK_SPACING_M = 0.12  # the stick plot draws the robot each time its hip has advanced this far
 
 
 def _save(fig, path: pathlib.Path) -> pathlib.Path:
@@ -43,7 +45,8 @@ def comparison_chart(rows: list[dict]):
         for ax, key in ((axes[1], "slope_error_deg"), (axes[2], "torso_rms_deg")):
             v = np.array([get[s][key] for s in sets])
             e = np.nan_to_num(np.array([get[s][f"{key}_ci95"] for s in sets]))
-            ax.bar(off, v, width, yerr=e, capsize=3, label=p)
+            # both are >= 0: the interval is clipped at zero, not drawn below it
+            ax.bar(off, v, width, yerr=[np.minimum(e, v), e], capsize=3, label=p)
     for ax, title in zip(axes, ("success rate (95% CI)", "slope-estimate error [deg]",
                                 "torso RMS [deg]"), strict=True):
         ax.set_xticks(x, sets, rotation=20)
@@ -81,8 +84,16 @@ def _timeseries(name: str, rec: dict):
     axes[2].legend(fontsize=8)
     for ax in axes:
         ax.grid(alpha=0.3)
-    axes[0].set_title(f"{name}: {rec['label']} (seed {rec['seed']})")
+    axes[0].set_title(f"{name}: {rec['label']} (seed {rec['seed']})\n"
+                      f"this episode's ground: {ground_text(rec['terrain'])}", fontsize=10)
     return fig
+
+
+def ground_text(segments) -> str:
+    """An episode's actual ground (its jittered segments), e.g. "flat, +7.31° from 0.23 m"."""
+    if not segments:
+        return "flat"
+    return "flat, " + ", ".join(f"{a:+.2f}° from {x:.2f} m" for x, a in segments)
 
 
 def write_all(rows: list[dict], recorded: dict, sets: dict, out: pathlib.Path) -> list:
@@ -94,7 +105,8 @@ def write_all(rows: list[dict], recorded: dict, sets: dict, out: pathlib.Path) -
         safe = "".join(c if c.isalnum() or c in "-_" else "_" for c in name)
         paths.append(_save(_timeseries(name, rec), out / f"timeseries_{safe}.png"))
         log = EpisodeLog(t=rec["series"]["t"], sticks=[np.asarray(p) for p in rec["sticks"]])
-        fig = stick_diagram(log, Terrain(rec["terrain"]))
-        fig.axes[0].set_title(f"{name}: {rec['label']}")
+        fig = stick_diagram(log, Terrain(rec["terrain"]), spacing_m=STICK_SPACING_M)
+        fig.axes[0].set_title(f"{name}: {ground_text(rec['terrain'])} (solid: left leg, "
+                              "dashed: right; colour: time)", fontsize=10)
         paths.append(_save(fig, out / f"stick_{safe}.png"))
     return paths

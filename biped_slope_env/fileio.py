@@ -13,7 +13,7 @@ import pathlib
 import tempfile
 from collections.abc import Iterator
 
-__all__ = ["atomic_path", "atomic_write_text", "save_figure"]
+__all__ = ["atomic_path", "atomic_write_text", "save_figure", "yaml_error_text"]
 
 
 @contextlib.contextmanager
@@ -50,3 +50,12 @@ def save_figure(fig, path: str | os.PathLike, dpi: int = 110) -> pathlib.Path:
     with atomic_path(path, suffix=path.suffix) as tmp:
         fig.savefig(tmp, dpi=dpi)
     return path
+
+
+def yaml_error_text(e: Exception) -> str:
+    """A YAML error in one line, with its line and column (1-based) where YAML gives them."""
+    mark = getattr(e, "problem_mark", None) or getattr(e, "context_mark", None)
+    what = getattr(e, "problem", None) or str(e).splitlines()[0]
+    if mark is None:
+        return what
+    return f"line {mark.line + 1}, column {mark.column + 1}: {what}"

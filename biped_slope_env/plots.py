@@ -25,13 +25,32 @@ _LEG_L = [0, 2, 1, 0, 2, 3, 4, 5]  # toe-sole-heel-toe, then sole-ankle-knee-hip
 _LEG_R = [11, 9, 10, 11, 9, 8, 7, 5]
 
 
-def stick_diagram(log: EpisodeLog, terrain: Terrain, every_s: float = 1.5, ax=None):
-    """Fig. 7: the robot drawn every ``every_s`` seconds over the true ground."""
+def stick_diagram(log: EpisodeLog, terrain: Terrain, every_s: float = 1.5, ax=None,
+                  spacing_m: float | None = None):
+    """Fig. 7: the robot drawn every ``every_s`` seconds over the true ground, or (with
+    ``spacing_m``) each time its hip has advanced that far, on a figure sized to the walk."""
     fig = None
+    if spacing_m is None:
+        t = np.asarray(log.t)
+        idx = list(np.searchsorted(t, np.arange(t[0], t[-1], every_s)))
+    else:
+        hip = np.array([p[5, 0] for p in log.sticks])  # the torso's base: the hip
+        idx, last = [0], hip[0]
+        for i, x in enumerate(hip):
+            if x - last >= spacing_m:
+                idx.append(i)
+                last = x
+        idx.append(len(hip) - 1)
+    x0 = min(p[:, 0].min() for p in log.sticks) - 0.1
+    x1 = max(p[:, 0].max() for p in log.sticks) + 0.1
+    xg = np.linspace(x0, x1, 400)
+    zg = np.array([terrain.height(x) for x in xg])
+    z0 = min(zg.min(), min(p[:, 1].min() for p in log.sticks)) - 0.05
+    z1 = max(p[:, 1].max() for p in log.sticks) + 0.05
     if ax is None:
-        fig, ax = plt.subplots(figsize=(10, 3.6))
-    t = np.asarray(log.t)
-    idx = np.searchsorted(t, np.arange(t[0], t[-1], every_s))
+        width = 10.0 if spacing_m is None else min(14.0, max(6.0, 5.0 * (x1 - x0)))
+        height = 3.6 if spacing_m is None else max(2.0, width * (z1 - z0) / (x1 - x0) + 0.9)
+        fig, ax = plt.subplots(figsize=(width, height))
     cmap = plt.get_cmap("viridis")
     for n, i in enumerate(idx):
         p = log.sticks[i]
@@ -39,14 +58,12 @@ def stick_diagram(log: EpisodeLog, terrain: Terrain, every_s: float = 1.5, ax=No
         ax.plot(p[_LEG_L, 0], p[_LEG_L, 1], color=c, lw=1.0)
         ax.plot(p[_LEG_R, 0], p[_LEG_R, 1], color=c, lw=1.0, ls="--")
         ax.plot(p[[5, 6], 0], p[[5, 6], 1], color=c, lw=2.0)
-    x0 = min(p[:, 0].min() for p in log.sticks) - 0.1
-    x1 = max(p[:, 0].max() for p in log.sticks) + 0.1
-    xg = np.linspace(x0, x1, 400)
-    zg = np.array([terrain.height(x) for x in xg])
     # the fill reaches just below the ground in view, not the lowest point of the whole terrain
     ax.fill_between(xg, zg, zg.min() - 0.05, color="0.8", zorder=0)
     ax.set_aspect("equal")
     ax.set_xlim(x0, x1)
+    if spacing_m is not None:
+        ax.set_ylim(z0, z1)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("z [m]")
     ax.set_title("Stick diagram (solid: left leg, dashed: right leg; colour: time)")

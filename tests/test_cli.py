@@ -460,3 +460,38 @@ def test_a_resumed_final_walk_is_recorded_as_resumed(tmp_path, monkeypatch, caps
     assert first == cut
     assert (resumed["status"], resumed["episodes"]) == ("complete", 4)
     assert resumed["resumed_from"] == cut["started"]
+
+
+def test_a_video_is_written_without_warnings(tmp_path):
+    res = subprocess.run([sys.executable, "evaluate.py", "--policy", "baseline", "--episodes",
+                          "1", "--steps", "1", "--video", "--no-plots", "--out",
+                          str(tmp_path / "r")], cwd=ROOT, capture_output=True, text=True,
+                         env={**os.environ, "MUJOCO_GL": "egl"}, timeout=300)
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert (tmp_path / "r" / "episode.mp4").stat().st_size > 1000
+    said = [ln for ln in (res.stdout + res.stderr).splitlines()
+            if "warning" in ln.lower() or "resizing" in ln.lower()]
+    assert not said, said
+
+
+def test_a_yaml_error_names_its_line_and_column(tmp_path):
+    from agents.training.config import load_config
+
+    path = tmp_path / "bad.yml"
+    path.write_text("BipedSlope-v0:\n  n_envs: 2\n  policy: [MlpPolicy\n")
+    with pytest.raises(ValueError, match=r"bad.yml: not valid YAML: line 4, column 1: "):
+        load_config(path)
+
+
+def test_the_paired_table_reads_first_policy_minus_each_other():
+    from biped_slope_env.benchmark.report import add_paired, paired_table
+
+    def rows(policy, wins):
+        return {"policy": policy, "slope_set": "s",
+                "records": [{"seed": i, "success": w} for i, w in enumerate(wins)]}
+
+    table = [rows("learned", [True] * 8), rows("hand", [True] * 2 + [False] * 6)]
+    add_paired(table)
+    (line,) = [ln for ln in paired_table(table).splitlines() if ln.startswith("| s |")]
+    assert line.startswith("| s | hand | 6 | 0 | +0.750 [")  # learned won 6, minus hand: +
+    assert "over the 1 comparison of" in paired_table(table)

@@ -71,7 +71,9 @@ def _run_config(folder: pathlib.Path) -> dict:
     try:
         config = (yaml.safe_load(cfg.read_text()) or {}).get("config", {}) or {}
     except (yaml.YAMLError, AttributeError) as e:
-        raise PolicyError(f"{cfg}: corrupted run config: {e}") from None
+        from biped_slope_env.fileio import yaml_error_text
+
+        raise PolicyError(f"{cfg}: corrupted run config: {yaml_error_text(e)}") from None
     if not isinstance(config, dict):
         raise PolicyError(f"{cfg}: corrupted run config: its config is not a mapping")
     return config

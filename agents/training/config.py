@@ -35,6 +35,8 @@ import pathlib
 
 import yaml
 
+from biped_slope_env.fileio import yaml_error_text
+
 __all__ = ["ENV_ID", "load_config", "resolve", "DEFAULT_CONFIG", "CONFIG_DIR", "named_objects",
            "build"]
 
@@ -55,7 +57,7 @@ def _read(path: pathlib.Path) -> dict:
     except FileNotFoundError:
         raise FileNotFoundError(f"{path}: no such config file") from None
     except yaml.YAMLError as e:
-        raise ValueError(f"{path}: not valid YAML: {str(e).splitlines()[0]}") from None
+        raise ValueError(f"{path}: not valid YAML: {yaml_error_text(e)}") from None
     if not isinstance(raw, dict) or not isinstance(raw.get(ENV_ID), dict):
         raise ValueError(f"{path}: expected a top-level mapping {ENV_ID!r} (rl-zoo format)")
     unknown = sorted(set(raw) - {ENV_ID, "base"})

@@ -100,21 +100,29 @@ def add_paired(rows: list[dict]) -> None:
                 r["paired"][o["policy"]] = c
 
 
+def plural(n: int, word: str) -> str:
+    """``"1 episode"``, ``"2 episodes"``."""
+    return f"{n} {word}" if n == 1 else f"{n} {word}s"
+
+
 def paired_table(rows: list[dict]) -> str:
-    """Paired comparisons (exact McNemar) of every policy against the first one given."""
+    """Paired comparisons (exact McNemar) of the first policy given against every other: the
+    first policy minus each other one, its episodes won and lost."""
     if len({r["policy"] for r in rows}) < 2:
         return ""
     first = rows[0]["policy"]
+    mine = {r["slope_set"]: r for r in rows if r["policy"] == first}
     others = [r for r in sorted(rows, key=lambda r: r["slope_set"]) if r["policy"] != first]
     adjusted = holm([r["paired"][first]["p_value"] for r in others])
-    lines = [f"Paired against {first} (same episodes): episodes won / lost, the success "
-             "difference with its paired bootstrap 95% interval (within cells on stratified "
-             f"suites), the exact McNemar p and that p Holm-adjusted over the {len(others)} "
-             "comparisons of this table",
-             "", "| slope set | policy | won | lost | success diff [95% CI] | p | p (Holm) |",
+    lines = [f"Paired, {first} against each policy (same episodes): the episodes {first} "
+             f"won and lost, the success difference {first} minus it with its paired bootstrap "
+             "95% interval (within cells on stratified suites), the exact McNemar p and that p "
+             f"Holm-adjusted over the {plural(len(others), 'comparison')} of this table",
+             "", f"| slope set | policy | won | lost | {first} minus it [95% CI] | p | "
+             "p (Holm) |",
              "|---|---|---:|---:|---:|---:|---:|"]
     for r, p_adj in zip(others, adjusted, strict=True):
-        c = r["paired"][first]
+        c = mine[r["slope_set"]]["paired"][r["policy"]]
         lo, hi = c["diff_ci95"]
         lines.append(f"| {r['slope_set']} | {r['policy']} | {c['wins']} | {c['losses']} | "
                      f"{c['diff']:+.3f} [{lo:+.3f}, {hi:+.3f}] | {c['p_value']:.3f} | "
