@@ -13,10 +13,11 @@ import sys
 
 __all__ = ["compiled_on_disk", "compile_notice", "COMPILE_NOTE", "COMPILE_S"]
 
-# the first compile, measured on a fresh cache on a 2-core machine (docs/performance.md)
-COMPILE_S = 40
-COMPILE_NOTE = (f"biped-slope-env: compiling the walking controller (numba, about {COMPILE_S} s "
-                "on a 2-core machine, once: later runs load it from the cache)")
+# the first compile on a fresh cache, on the 2-core machines measured (docs/performance.md,
+# "Measured numbers")
+COMPILE_S = "11-43"
+COMPILE_NOTE = (f"biped-slope-env: compiling the walking controller (numba, {COMPILE_S} s on a "
+                "2-core machine, once: later runs load it from the cache)")
 _noticed = False
 
 
