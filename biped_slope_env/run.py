@@ -186,6 +186,7 @@ class Simulation:
 
     def _fast_loop(self) -> FastLoop | None:
         if not fastloop.available():
+            _slow_path_notice()
             return None
         return FastLoop(self.plant, FALL_HIP_HEIGHT_M, FALL_TILT_RAD)
 
@@ -221,6 +222,22 @@ class Simulation:
         if reason:
             self.fallen, self.fall_reason = True, reason
         return self.fallen
+
+
+_SLOW_PATH_NOTE = ("biped-slope-env: the compiled loop (biped_slope_env._fastloop) is not built, "
+                   "so the env steps tick by tick, about 12% slower (docs/performance.md); "
+                   "reinstall with a C compiler to build it")
+_noticed_slow_path = False
+
+
+def _slow_path_notice() -> None:
+    """Say once per process, on stderr, that the compiled loop is missing."""
+    global _noticed_slow_path
+    if not _noticed_slow_path:
+        import sys
+
+        print(_SLOW_PATH_NOTE, file=sys.stderr)
+        _noticed_slow_path = True
 
 
 class LandingTracker:

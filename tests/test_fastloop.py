@@ -13,7 +13,22 @@ from biped_slope_env.plant import Plant
 from biped_slope_env.run import Simulation
 from biped_slope_env.terrain import Terrain
 
-pytestmark = pytest.mark.skipif(not fastloop.available(), reason="the C loop is not built")
+
+def test_the_compiled_loop_is_built():
+    """``pip install`` builds it; a missing build fails here (and in CI), not silently."""
+    assert fastloop.available(), ("biped_slope_env._fastloop is not built: reinstall with a C "
+                                  "compiler")
+
+
+def test_without_the_compiled_loop_a_simulation_says_so_once(monkeypatch, capsys):
+    from biped_slope_env import run
+
+    monkeypatch.setattr(run.fastloop, "available", lambda: False)
+    monkeypatch.setattr(run, "_noticed_slow_path", False)
+    sims = [Simulation(DEFAULT_PARAMS) for _ in range(2)]
+    assert all(sim._fast is None for sim in sims)
+    err = capsys.readouterr().err.splitlines()
+    assert err == [run._SLOW_PATH_NOTE] and "about 12% slower" in err[0]
 
 
 def test_the_compiled_loop_gives_the_python_ticks_to_the_last_bit():
