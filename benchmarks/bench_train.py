@@ -50,7 +50,7 @@ def env_alone(config: str, decisions: int, seed: int = 0) -> dict:
     sim = venv.get_attr("sim_seconds")[0]
     ticks = venv.get_attr("sim_ticks")[0] - ticks0
     venv.close()
-    return dict(decisions=decisions, wall_s=wall, env_s=sim, update_s=0.0, eval_s=0.0,
+    return dict(decisions=decisions, wall_s=wall, sim_s=sim, env_s=sim, update_s=0.0, eval_s=0.0,
                 glue_s=wall - sim, ticks=ticks, learner_share=0.0)
 
 
@@ -78,7 +78,7 @@ def table(rows: dict[str, dict]) -> str:
             return f"{100 * v / wall:.1f}%"
 
         lines.append(f"| {name} | {r['decisions']:,} | {r['decisions'] / wall:.1f} | "
-                     f"{r['ticks'] / wall:,.0f} | {pct(r.get('sim_s', r['env_s']))} | "
+                     f"{r['ticks'] / wall:,.0f} | {pct(r['sim_s'])} | "
                      f"{pct(r['update_s'])} | "
                      f"{pct(r['eval_s'])} | {pct(r['glue_s'])} | "
                      f"**{100 * r['learner_share']:.1f}%** |")

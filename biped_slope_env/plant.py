@@ -218,7 +218,9 @@ class Plant:
         self.set_terrain(terrain if terrain is not None else Terrain([]))
 
     def _attach(self) -> None:
-        """Everything derived from ``model`` and ``data``: ids, sensor views, the step."""
+        """Everything derived from ``model`` and ``data``: ids, sensor views, the step (a copy
+        carries none of it: ``__getstate__`` leaves out what this sets, and it is set anew)."""
+        before = set(self.__dict__)
         m = self.model
         self.dt = m.opt.timestep
         self._ground_ids = [m.geom(f"ground_{i}").id for i in range(N_GROUND)]
@@ -248,15 +250,12 @@ class Plant:
         self._payload_id = m.body("payload").id
         self._scratch = mujoco.MjData(m)
         self._sole_geoms = [m.geom(f"{s}_sole").id for s in "LR"]
+        if not hasattr(self, "_derived"):  # the first call: what it set is what is derived
+            self._derived = frozenset(set(self.__dict__) - before) | {"_derived"}
 
     # --- copies: the model and data whole (MuJoCo copies them), everything else derived ------
-    _DERIVED = ("dt", "_ground_ids", "_ground_bodies", "jnt_qadr", "jnt_vadr", "foot_geoms",
-                "torso_id", "robot_geoms", "sole_site", "_foot_body", "_root_x", "_root_z",
-                "_root_pitch", "q", "qd", "touch", "body_contacts", "warning_counters", "ctrl",
-                "advance", "_robot_geom_mask", "_payload_id", "_scratch", "_sole_geoms")
-
     def __getstate__(self) -> dict:
-        return {k: v for k, v in self.__dict__.items() if k not in self._DERIVED}
+        return {k: v for k, v in self.__dict__.items() if k not in self._derived}
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
