@@ -8,9 +8,10 @@ import numpy as np
 import pytest
 
 import biped_slope_env  # noqa: F401  (registers BipedSlope-v0)
-import train
 from agents.policies import run_job
 from agents.policies.schedule import SchedulePolicy, write_schedule
+from agents.training.run import TrainArgs, prepare
+from agents.training.selection import eval_subset
 from biped_slope_env.benchmark import EpisodeSpec
 from biped_slope_env.benchmark.stratified import (
     CHANGE,
@@ -32,21 +33,20 @@ def _key(s: EpisodeSpec):
 
 
 def test_val_is_the_same_episodes_for_every_training_seed():
-    runs = [train._prepare(train.parse_args(["--seed", str(seed), "--out", f"/nonexistent/{seed}"]))
-            for seed in (0, 7)]
-    first, second = ([_key(s) for s in run["eval_suite"]] for run in runs)
+    runs = [prepare(TrainArgs(out=f"/nonexistent/{seed}", seed=seed)) for seed in (0, 7)]
+    first, second = ([_key(s) for s in run.eval_suite] for run in runs)
     assert first == second == [_key(s) for s in stratified_suite("val")]
     assert [_key(s) for s in suite("val", 5, seed=3)] == first  # --episodes/--seed do not apply
 
 
 def test_selection_on_val_and_val_changing_walks_a_spread_subset_of_each():
-    run = train._prepare(train.parse_args(["--eval-set", "val", "--eval-set", "val_changing",
-                                           "--eval-episodes", "43", "--out", "/nonexistent/x"]))
-    walked = [_key(s) for s in run["eval_suite"]]
+    run = prepare(TrainArgs(out="/nonexistent/x", eval_sets=["val", "val_changing"],
+                            eval_episodes=43))
+    walked = [_key(s) for s in run.eval_suite]
     val, changing = stratified_suite("val"), stratified_suite("val_changing")
-    assert len(run["eval_suite"]) == len(set(walked)) == 86
-    assert walked[:43] == [_key(s) for s in train.eval_subset(val, 43)]  # val's usual subset
-    from_changing = run["eval_suite"][43:]
+    assert len(run.eval_suite) == len(set(walked)) == 86
+    assert walked[:43] == [_key(s) for s in eval_subset(val, 43)]  # val's usual subset
+    from_changing = run.eval_suite[43:]
     assert {_key(s) for s in from_changing} <= {_key(s) for s in changing}
     assert sorted(Counter(s.cell for s in from_changing).values()) == [21, 22]  # both cells
 
@@ -336,7 +336,7 @@ def test_a_shipped_policy_walks_val_as_recorded(folder, recorded_as):
                 if r["policy"] == recorded_as and r["slope_set"] == "val"}
     val = stratified_suite("val")
     assert len(recorded) == len(val) == 150
-    spread = train.eval_subset(val, 43)  # three of its falls, five of its walks
+    spread = eval_subset(val, 43)  # three of its falls, five of its walks
     subset = [s for s in val if not recorded[s.seed]["success"]][::6][:3] + \
         [s for s in spread if s.cell in ("change", "patch") and recorded[s.seed]["success"]][:2] \
         + [s for s in spread if s.cell not in ("change", "patch")
