@@ -19,21 +19,16 @@ from __future__ import annotations
 import argparse
 import pathlib
 import statistics
-import sys
 import time
 
 import gymnasium as gym
 import numpy as np
+from bench_tick import bare_mj_step  # benchmarks/, the script's own folder
 
 import biped_slope_env  # noqa: F401
 from biped_slope_env.params import DEFAULT_PARAMS
 from biped_slope_env.run import Simulation
 from biped_slope_env.terrain import Terrain
-
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))  # evaluate.py at the root
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-
-from bench_tick import bare_mj_step  # noqa: E402
 
 
 def env_rate(n: int) -> tuple[float, float]:
@@ -80,12 +75,12 @@ def vec_rate(n_envs: int, n: int) -> float:
 def evaluate_rate(workers: int, episodes: int) -> float:
     import tempfile
 
-    import evaluate
+    from agents.evaluation import EvaluateArgs, evaluate
 
     with tempfile.TemporaryDirectory() as d:
         t0 = time.perf_counter()
-        evaluate.main(["--policy", "baseline", "--slope-set", "paper", "--episodes",
-                       str(episodes), "--workers", str(workers), "--out", d, "--no-plots"])
+        evaluate(EvaluateArgs(slope_set=["paper"], episodes=episodes, workers=workers, out=d,
+                              no_plots=True))
         return episodes / (time.perf_counter() - t0)
 
 
@@ -94,12 +89,11 @@ def ppo_rate(timesteps: int) -> float:
     import json
     import tempfile
 
-    import train
+    from agents.training.run import TrainArgs, train
 
     with tempfile.TemporaryDirectory() as d:
-        train.main(["--timesteps", str(timesteps), "--n-envs", "2", "--seed", "0", "--out", d,
-                    "--eval-freq", str(10 * timesteps), "--checkpoint-freq", str(10 * timesteps),
-                    "--no-progress"])
+        train(TrainArgs(out=d, timesteps=timesteps, n_envs=2, eval_freq=10 * timesteps,
+                        checkpoint_freq=10 * timesteps, progress=False))
         return json.loads((pathlib.Path(d) / "summary.json").read_text())["fps"]
 
 

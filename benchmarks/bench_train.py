@@ -25,8 +25,7 @@ import sys
 import tempfile
 import time
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))  # train.py and agents/ live in the checkout
+ROOT = pathlib.Path(__file__).resolve().parents[1]  # the configs named below
 
 LEARNERS = {"PPO": "agents/configs/ppo_residual.yml", "SAC": "agents/configs/sac_residual.yml"}
 
@@ -55,13 +54,13 @@ def env_alone(config: str, decisions: int, seed: int = 0) -> dict:
 
 
 def learner(config: str, decisions: int, seed: int = 0) -> dict:
-    import train
+    from agents.training.run import TrainArgs, train
 
     with tempfile.TemporaryDirectory() as d:
         out = pathlib.Path(d) / "run"
-        rc = train.main(["--config", str(ROOT / config), "--seed", str(seed), "--out", str(out),
-                         "--timesteps", str(decisions), "--eval-freq", str(decisions),
-                         "--checkpoint-freq", str(10 * decisions), "--no-progress"])
+        rc = train(TrainArgs(out=str(out), config=str(ROOT / config), seed=seed,
+                             timesteps=decisions, eval_freq=decisions,
+                             checkpoint_freq=10 * decisions, progress=False))
         if rc != 0:
             raise SystemExit(f"train.py exited with {rc} for {config}")
         return json.loads((out / "summary.json").read_text())["time_shares"]

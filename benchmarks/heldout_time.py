@@ -20,8 +20,7 @@ import pathlib
 import sys
 import time
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))  # agents/ and models/ live in the checkout
+ROOT = pathlib.Path(__file__).resolve().parents[1]  # models/ live in the checkout
 
 TWIN_SEED = 59_000
 

@@ -17,6 +17,7 @@ import yaml
 
 import evaluate
 import train
+from agents import evaluation
 from biped_slope_env.workers import START_METHOD, process_pool
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -195,7 +196,7 @@ def test_condition_reaches_the_plant_and_is_recorded(tmp_path):
 
     args = evaluate.parse_args(["--slope-set", "mixed", "--episodes", "3", "--condition",
                                 "payload_kg=3", "--condition", "step_period_s=1.5"])
-    specs = evaluate.build_sets(args)[0][1]
+    specs = evaluation.build_sets(args)[0][1]
     assert all(s.conditions["payload_kg"] == 3.0 and s.conditions["step_period_s"] == 1.5
                for s in specs)
     assert all("friction" in s.conditions for s in specs)  # the nuisances are kept
@@ -267,12 +268,12 @@ def test_ctrl_c_in_evaluate_stops_the_workers_and_says_so_in_one_line(tmp_path):
 def test_options_a_fixed_suite_ignores_are_named_and_ignored():
     args = evaluate.parse_args(["--slope-set", "val", "--episodes", "2", "--exact", "--steps",
                                 "5"])
-    assert evaluate.fixed_suite_warnings(args) == [
+    assert evaluation.fixed_suite_warnings(args) == [
         "warning: --episodes, --exact, --steps do not apply to the fixed suite val: it walks "
         "its 150 episodes as defined"]
-    (name, specs), = evaluate.build_sets(args)
+    (name, specs), = evaluation.build_sets(args)
     assert len(specs) == 150 and {s.conditions["course_steps"] for s in specs} == {14}
-    assert evaluate.fixed_suite_warnings(evaluate.parse_args(["--slope-set", "val"])) == []
+    assert evaluation.fixed_suite_warnings(evaluate.parse_args(["--slope-set", "val"])) == []
 
 
 def test_heldout_is_walked_only_by_final_policies(tmp_path, capsys):
@@ -294,8 +295,8 @@ def test_each_policy_walks_heldout_once_by_the_fingerprint_of_its_files(tmp_path
     from biped_slope_env.benchmark.stratified import heldout_suite
 
     twin = heldout_suite(seed=59_000)[:2]  # one episode as its two nuisance variants
-    real_suite = evaluate.suite
-    monkeypatch.setattr(evaluate, "suite", lambda name, *a, **k: twin if name == "heldout"
+    real_suite = evaluation.suite
+    monkeypatch.setattr(evaluation, "suite", lambda name, *a, **k: twin if name == "heldout"
                         else real_suite(name, *a, **k))
     gains = tmp_path / "a.json"
     gains.write_text(json.dumps({"action": [0.1, 0, 0, 0, 0, 0]}))
@@ -347,10 +348,10 @@ def test_a_heldout_walk_is_in_the_ledger_from_its_first_episode(tmp_path, monkey
     from biped_slope_env.benchmark.stratified import heldout_suite
 
     twin = heldout_suite(seed=59_000)[:2]
-    real_suite, real_map = evaluate.suite, evaluate.map_jobs
-    monkeypatch.setattr(evaluate, "suite", lambda name, *a, **k: twin if name == "heldout"
+    real_suite, real_map = evaluation.suite, evaluation.map_jobs
+    monkeypatch.setattr(evaluation, "suite", lambda name, *a, **k: twin if name == "heldout"
                         else real_suite(name, *a, **k))
-    monkeypatch.setattr(evaluate, "git_commit", lambda: "abc123")
+    monkeypatch.setattr(evaluation, "git_commit", lambda: "abc123")
     gains = tmp_path / "a.json"
     gains.write_text(json.dumps({"action": [0.1, 0, 0, 0, 0, 0]}))
     ledger = tmp_path / "ledger.json"
@@ -362,7 +363,7 @@ def test_a_heldout_walk_is_in_the_ledger_from_its_first_episode(tmp_path, monkey
         seen.append(json.loads(ledger.read_text()))
         raise OSError("the machine went away")
 
-    monkeypatch.setattr(evaluate, "map_jobs", cut_off)
+    monkeypatch.setattr(evaluation, "map_jobs", cut_off)
     with pytest.raises(OSError):
         evaluate.main([*args, "--out", str(tmp_path / "r1")])
     (during,) = seen[0]
@@ -371,10 +372,10 @@ def test_a_heldout_walk_is_in_the_ledger_from_its_first_episode(tmp_path, monkey
 
     def walk(*a, **k):
         seen.append(json.loads(ledger.read_text()))
-        monkeypatch.setattr(evaluate, "git_commit", lambda: "def456")  # committed meanwhile
+        monkeypatch.setattr(evaluation, "git_commit", lambda: "def456")  # committed meanwhile
         return real_map(*a, **k)
 
-    monkeypatch.setattr(evaluate, "map_jobs", walk)
+    monkeypatch.setattr(evaluation, "map_jobs", walk)
     assert evaluate.main([*args, "--out", str(tmp_path / "r2")]) == 0
     assert [w["status"] for w in seen[1]] == ["started", "started"]
     cut, done = json.loads(ledger.read_text())
@@ -396,8 +397,8 @@ def test_evaluate_in_a_log_file_says_how_far_it_is(capsys):
 
 
 def _interrupt_after(monkeypatch, n):
-    """``evaluate.run_job`` raising Ctrl-C at its ``n``-th call (one worker: in this process)."""
-    real, calls = evaluate.run_job, []
+    """``evaluation.run_job`` raising Ctrl-C at its ``n``-th call (one worker: in this process)."""
+    real, calls = evaluation.run_job, []
 
     def job(args):
         calls.append(1)
@@ -405,8 +406,8 @@ def _interrupt_after(monkeypatch, n):
             raise KeyboardInterrupt
         return real(args)
 
-    monkeypatch.setattr(evaluate, "run_job", job)
-    return lambda: monkeypatch.setattr(evaluate, "run_job", real)
+    monkeypatch.setattr(evaluation, "run_job", job)
+    return lambda: monkeypatch.setattr(evaluation, "run_job", real)
 
 
 def test_an_interrupted_walk_resumes_to_the_uninterrupted_result(tmp_path, monkeypatch, capsys):
@@ -426,8 +427,8 @@ def test_an_interrupted_walk_resumes_to_the_uninterrupted_result(tmp_path, monke
                           "--resume"]) == 2
     assert "is another walk" in capsys.readouterr().err
     ran = []
-    real = evaluate.run_job
-    monkeypatch.setattr(evaluate, "run_job", lambda a: ran.append(a) or real(a))
+    real = evaluation.run_job
+    monkeypatch.setattr(evaluation, "run_job", lambda a: ran.append(a) or real(a))
     assert evaluate.main([*args, "--out", str(tmp_path / "cut"), "--resume"]) == 0
     assert len(ran) == 4 and "resuming: 4 of 8 episodes done" in capsys.readouterr().err
     assert not (tmp_path / "cut" / "episodes.partial.json").exists()  # nothing left to resume
@@ -444,8 +445,8 @@ def test_a_resumed_final_walk_is_recorded_as_resumed(tmp_path, monkeypatch, caps
     from biped_slope_env.benchmark.stratified import heldout_suite
 
     twin = heldout_suite(seed=59_000)[:4]  # the twin of heldout stands in for it
-    real_suite = evaluate.suite
-    monkeypatch.setattr(evaluate, "suite", lambda name, *a, **k: twin if name == "heldout"
+    real_suite = evaluation.suite
+    monkeypatch.setattr(evaluation, "suite", lambda name, *a, **k: twin if name == "heldout"
                         else real_suite(name, *a, **k))
     ledger = tmp_path / "ledger.json"
     args = ["--policy", "baseline", "--slope-set", "heldout", "--final", "--no-plots",
