@@ -326,6 +326,7 @@ def test_training_can_draw_the_fast_gaits_more_often_without_changing_the_defaul
     ("models/ppo", "ppo:residual_change_s2/best_model"),
     ("models/sac", "sac:s2/best_model"),
 ])
+@pytest.mark.slow
 def test_a_shipped_policy_walks_val_as_recorded(folder, recorded_as):
     """A shipped learned policy (``models/ppo``; ``models/sac``, a link to its seed's folder),
     loaded as ``evaluate.py`` loads it (its statistics, its base gains and its observation

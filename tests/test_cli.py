@@ -85,6 +85,7 @@ def test_pools_never_fork():
         assert ex._mp_context.get_start_method() == START_METHOD
 
 
+@pytest.mark.slow
 def test_evaluate_with_two_workers_and_two_sb3_models_finishes(tmp_path):
     """The shape that can deadlock a forked pool: the parent loads SB3 models (torch threads
     running), then starts the worker pool."""
@@ -225,6 +226,7 @@ def test_bad_condition_is_the_envs_one_line_error(tmp_path, capsys, item, words)
     assert len(err) == 1 and words in err[0], err
 
 
+@pytest.mark.slow
 def test_ctrl_c_in_evaluate_stops_the_workers_and_says_so_in_one_line(tmp_path):
     """Ctrl-C (SIGINT to the whole foreground process group, workers included) while two
     workers walk episodes, in a process started with SIGINT ignored (a background job, nohup):
@@ -410,6 +412,7 @@ def _interrupt_after(monkeypatch, n):
     return lambda: monkeypatch.setattr(evaluation, "run_job", real)
 
 
+@pytest.mark.slow
 def test_an_interrupted_walk_resumes_to_the_uninterrupted_result(tmp_path, monkeypatch, capsys):
     """Interrupted after 4 of 8 episodes, then resumed: the same per-episode records and
     results as a walk never interrupted (the plotted first episodes included), only the
@@ -463,6 +466,7 @@ def test_a_resumed_final_walk_is_recorded_as_resumed(tmp_path, monkeypatch, caps
     assert resumed["resumed_from"] == cut["started"]
 
 
+@pytest.mark.slow
 def test_a_video_is_written_without_warnings(tmp_path):
     res = subprocess.run([sys.executable, "evaluate.py", "--policy", "baseline", "--episodes",
                           "1", "--steps", "1", "--video", "--no-plots", "--out",

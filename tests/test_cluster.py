@@ -31,7 +31,7 @@ import sweep  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 # a command of their own (the README's cluster tests, in one process): they share one cluster
-pytestmark = pytest.mark.cluster
+pytestmark = [pytest.mark.cluster, pytest.mark.slow]
 
 
 def _free_port() -> int:

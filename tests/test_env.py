@@ -83,6 +83,7 @@ def test_same_seed_same_episode_bit_for_bit():
     assert not np.array_equal(c, d)
 
 
+@pytest.mark.slow
 def test_vector_envs_sync_async_and_subproc():
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import SubprocVecEnv

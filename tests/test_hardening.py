@@ -164,6 +164,7 @@ print(h.hexdigest())
 """
 
 
+@pytest.mark.slow
 def test_same_seed_and_actions_identical_across_processes():
     digests = {subprocess.run([sys.executable, "-c", _EPISODE_HASH], capture_output=True,
                               text=True, check=True).stdout.strip() for _ in range(2)}
@@ -174,6 +175,7 @@ def test_same_seed_and_actions_identical_across_processes():
     assert hashlib.sha256(b"").hexdigest() not in digests
 
 
+@pytest.mark.slow
 def test_interrupted_training_saves_and_resumes_to_the_total(tmp_path):
     """Ctrl-C saves and exits 130, even when the process inherited SIGINT ignored (nohup, some
     CI); so does SIGTERM, sent to the resumed run; --resume --timesteps N then trains to N in

@@ -116,6 +116,7 @@ def test_constant_policy_file_and_bad_files(tmp_path):
         SB3Policy(str(tmp_path / "missing.zip"))
 
 
+@pytest.mark.slow
 def test_rl_zoo_starts_training_from_our_yaml(tiny_config, tmp_path):
     cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "BipedSlope-v0",
            "--gym-packages", "biped_slope_env", "--conf-file", str(tiny_config), "-n", "64",
@@ -274,6 +275,7 @@ def test_a_run_on_a_schedule_base_walks_with_that_base(tmp_path):
         assert np.array_equal(policy.base.predict(obs)[0], source.predict(obs)[0])
 
 
+@pytest.mark.slow
 def test_a_recurrent_policy_keeps_its_memory_through_an_episode(tmp_path):
     """``policy: MlpLstmPolicy`` trains sb3-contrib's RecurrentPPO; evaluate.py loads it as
     such, and the benchmark's episode loop hands each decision the LSTM state the previous one
@@ -319,6 +321,7 @@ def test_paired_comparison_counts_discordant_episodes():
         paired_success(a, b[::-1])
 
 
+@pytest.mark.slow
 def test_resume_keeps_the_earlier_evaluations_and_best_score(tiny_config, tmp_path):
     import types
 
@@ -342,6 +345,7 @@ def test_resume_keeps_the_earlier_evaluations_and_best_score(tiny_config, tmp_pa
     assert "--resume" in cfg["command"] and len(cfg["earlier_commands"]) == 1
 
 
+@pytest.mark.slow
 def test_an_off_policy_run_resumes_with_its_replay_buffer_and_walks_under_its_name(tmp_path):
     """SAC (sac_residual.yml's learner) stopped and resumed: the replay buffer comes back with
     every decision of the first part, the run continues to the total, evaluations fall at
