@@ -140,6 +140,23 @@ int32_t bse_run(bse_ctx* c, int32_t done, int32_t n) {
     return k;
 }
 
+/* The struct's layout, for the check at import (fastloop._check_layout): its size, then each
+ * field's offset in declaration order; returns how many numbers it wrote (at most n). */
+#include <stddef.h>
+#define BSE_FIELDS(X) X(set_handler) X(step) X(model) X(data) X(tick) X(t) X(dt) X(sensordata) \
+    X(ws) X(n_ws) X(perm) X(ctrl) X(tau_log) X(landed) X(warnings) X(fallen) X(check_every) \
+    X(qpos) X(nq) X(qvel) X(nv) X(bad_warnings) X(body_contacts) X(n_body_contacts) \
+    X(ground_x) X(ground_h) X(ground_tan) X(n_ground) X(fall_hip_height) X(fall_tilt) \
+    X(error) X(warning)
+int64_t bse_layout(int64_t* out, int64_t n) {
+    int64_t k = 0;
+    if (k < n) out[k++] = (int64_t)sizeof(bse_ctx);
+#define BSE_OFFSET(f) if (k < n) out[k++] = (int64_t)offsetof(bse_ctx, f);
+    BSE_FIELDS(BSE_OFFSET)
+#undef BSE_OFFSET
+    return k;
+}
+
 /* A Python module of its own only so that the library is built and found like any extension;
  * Python calls bse_run through ctypes. */
 static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_fastloop",

@@ -20,7 +20,8 @@ import os
 
 import numpy as np
 
-__all__ = ["FastLoop", "SimulationError", "available", "tick_cfunc"]
+__all__ = ["FastLoop", "SimulationError", "LayoutMismatch", "available", "tick_cfunc",
+           "unavailable_reason"]
 
 
 class SimulationError(RuntimeError):
@@ -51,16 +52,63 @@ FALL_REASONS = {1: "simulation unstable", 2: "hip too low", 3: "torso tilted",
                 4: "body touched the ground"}
 
 
-@functools.cache
-def _library():
-    """(bse_run, the MuJoCo functions' addresses), or None without the built C loop."""
+class LayoutMismatch(RuntimeError):
+    """The built C loop's struct is not ``_Ctx`` (a stale build of another version)."""
+
+
+def _check_layout(lib) -> None:
+    """``_Ctx`` against the C struct: its size and every field's offset (``bse_layout``)."""
+    n = len(_Ctx._fields_) + 1
+    out = (ctypes.c_int64 * n)()
+    lib.bse_layout.restype = ctypes.c_int64
+    lib.bse_layout.argtypes = [ctypes.POINTER(ctypes.c_int64), ctypes.c_int64]
+    got = list(out[: lib.bse_layout(out, n)])
+    want = [ctypes.sizeof(_Ctx)] + [getattr(_Ctx, name).offset for name, _ in _Ctx._fields_]
+    if got != want:
+        raise LayoutMismatch(f"the built C loop's struct (size and offsets {got}) is not "
+                             f"fastloop._Ctx ({want}): rebuild it (pip install -e .)")
+
+
+def _built_library() -> str | None:
+    """The path of the built C loop: beside this module, or, where a checkout shadows a
+    non-editable install, in the installed distribution's files."""
     try:
         from . import _fastloop
+
+        return _fastloop.__file__
     except ImportError:
+        pass
+    try:
+        from importlib.metadata import PackageNotFoundError, distribution
+
+        files = distribution("biped-slope-env").files or []
+    except PackageNotFoundError:
+        return None
+    for f in files:
+        if f.parent.name == "biped_slope_env" and f.name.startswith("_fastloop."):
+            path = f.locate()
+            if os.path.exists(path):
+                return str(path)
+    return None
+
+
+# why the C loop is not in use ("" while it is, or before ``_library`` has been asked)
+unavailable_reason = ""
+
+
+@functools.cache
+def _library():
+    """(bse_run, the MuJoCo functions' addresses), or None without a usable C loop (the reason
+    in ``unavailable_reason``)."""
+    global unavailable_reason
+    path = _built_library()
+    if path is None:
+        unavailable_reason = "it is not built (install with a C compiler)"
         return None
     import mujoco
 
-    lib = ctypes.CDLL(_fastloop.__file__)
+    lib = ctypes.CDLL(path)
+    _check_layout(lib)  # a mismatch is an error, never a silent wrong read
     run = lib.bse_run
     run.restype = ctypes.c_int32
     run.argtypes = [ctypes.POINTER(_Ctx), ctypes.c_int32, ctypes.c_int32]
@@ -68,11 +116,22 @@ def _library():
     name = next(f for f in sorted(os.listdir(folder)) if f.startswith("libmujoco.so")
                 or f.startswith("libmujoco.") and f.endswith(".dylib"))
     mj = ctypes.CDLL(os.path.join(folder, name))  # the library the bindings loaded
+    # MuJoCo's thread-local log handler is a private symbol (tests/test_fastloop.py checks it
+    # in the pinned versions): without it the loop cannot catch MuJoCo's errors, so it is not used
+    handler = getattr(mj, PRIVATE_LOG_HANDLER, None)
+    if handler is None:
+        unavailable_reason = (f"MuJoCo {mujoco.__version__} has no {PRIVATE_LOG_HANDLER}, which "
+                              "the loop needs to catch MuJoCo's errors")
+        return None
     addr = lambda f: ctypes.cast(f, ctypes.c_void_p).value  # noqa: E731
-    return run, addr(mj._mjPRIVATE_setTlsLogHandler), addr(mj.mj_step)
+    return run, addr(handler), addr(mj.mj_step)
+
+
+PRIVATE_LOG_HANDLER = "_mjPRIVATE_setTlsLogHandler"
 
 
 def available() -> bool:
+    """Whether the C loop is built and usable (if not, ``unavailable_reason`` says why)."""
     return _library() is not None
 
 

@@ -224,19 +224,19 @@ class Simulation:
         return self.fallen
 
 
-_SLOW_PATH_NOTE = ("biped-slope-env: the compiled loop (biped_slope_env._fastloop) is not built, "
-                   "so the env steps tick by tick, about 12% slower (docs/performance.md); "
-                   "reinstall with a C compiler to build it")
+_SLOW_PATH_NOTE = ("biped-slope-env: the compiled loop (biped_slope_env._fastloop) is not in use: "
+                   "{why}; the env steps tick by tick, about 12% slower (docs/performance.md)")
 _noticed_slow_path = False
 
 
 def _slow_path_notice() -> None:
-    """Say once per process, on stderr, that the compiled loop is missing."""
+    """Say once per process, on stderr, that the compiled loop is not in use, and why."""
     global _noticed_slow_path
     if not _noticed_slow_path:
         import sys
 
-        print(_SLOW_PATH_NOTE, file=sys.stderr)
+        print(_SLOW_PATH_NOTE.format(why=fastloop.unavailable_reason or "it is not built"),
+              file=sys.stderr)
         _noticed_slow_path = True
 
 

@@ -28,7 +28,35 @@ def test_without_the_compiled_loop_a_simulation_says_so_once(monkeypatch, capsys
     sims = [Simulation(DEFAULT_PARAMS) for _ in range(2)]
     assert all(sim._fast is None for sim in sims)
     err = capsys.readouterr().err.splitlines()
-    assert err == [run._SLOW_PATH_NOTE] and "about 12% slower" in err[0]
+    assert len(err) == 1 and "not in use" in err[0] and "about 12% slower" in err[0]
+
+
+def test_the_c_struct_and_its_ctypes_mirror_agree_and_a_mismatch_is_an_error(monkeypatch):
+    import ctypes
+
+    lib = ctypes.CDLL(fastloop._built_library())
+    fastloop._check_layout(lib)  # the build under test agrees field for field
+
+    class Shifted(ctypes.Structure):  # a field missing: every later offset moves
+        _fields_ = fastloop._Ctx._fields_[1:]
+
+    monkeypatch.setattr(fastloop, "_Ctx", Shifted)
+    with pytest.raises(fastloop.LayoutMismatch, match="rebuild it"):
+        fastloop._check_layout(lib)
+
+
+def test_the_pinned_mujoco_has_the_private_log_handler_the_loop_needs():
+    """The one private MuJoCo symbol the loop uses is there in the pinned versions; where it
+    is not, the loop is not used, and the reason says so."""
+    import ctypes
+    import os
+
+    import mujoco
+
+    folder = os.path.dirname(mujoco.__file__)
+    name = next(f for f in sorted(os.listdir(folder)) if f.startswith("libmujoco."))
+    assert hasattr(ctypes.CDLL(os.path.join(folder, name)), fastloop.PRIVATE_LOG_HANDLER)
+    assert fastloop.available() and fastloop.unavailable_reason == ""
 
 
 def test_the_compiled_loop_gives_the_python_ticks_to_the_last_bit():
@@ -62,3 +90,32 @@ def test_a_mujoco_error_in_the_compiled_loop_is_a_named_python_exception(tmp_pat
     assert not pathlib.Path("MUJOCO_LOG.TXT").exists()
     ok = Simulation(DEFAULT_PARAMS, Terrain([]))  # the loop still works for a sound model
     assert not ok.run(2000)
+
+
+def test_a_checkout_that_shadows_an_installed_build_loads_the_installed_one(monkeypatch):
+    """Run from a checkout with no build of its own (a non-editable install elsewhere), the
+    loop comes from the installed distribution's files."""
+    import builtins
+    import importlib.metadata
+    import pathlib
+
+    built = pathlib.Path(fastloop._built_library())
+    real_import = builtins.__import__
+
+    def no_local_build(name, globals=None, locals=None, fromlist=(), level=0):
+        if level == 1 and fromlist and "_fastloop" in fromlist:
+            raise ImportError("no _fastloop in this checkout")
+        return real_import(name, globals, locals, fromlist, level)
+
+    class File(pathlib.PurePosixPath):
+        def locate(self):
+            return built
+
+    class Dist:
+        files = [File("biped_slope_env/__init__.py"), File(f"biped_slope_env/{built.name}")]
+
+    monkeypatch.setattr(builtins, "__import__", no_local_build)
+    monkeypatch.setattr(importlib.metadata, "distribution", lambda name: Dist())
+    assert fastloop._built_library() == str(built)
+    monkeypatch.setattr(Dist, "files", [File("biped_slope_env/__init__.py")])
+    assert fastloop._built_library() is None  # neither: the slow path, with its reason
