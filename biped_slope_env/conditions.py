@@ -12,31 +12,53 @@ friction (``patch_*``).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["CONDITIONS", "check_condition", "parse_range", "ConditionRanges", "friction_patch",
+__all__ = ["CONDITIONS", "CONDITION_LIST", "Condition", "DRAW_ORDER", "conditions_table",
+           "check_condition", "parse_range", "ConditionRanges", "friction_patch",
            "PayloadPickup"]
 
+@dataclass(frozen=True)
+class Condition:
+    """One task condition: a number or a (low, high) range, drawn per episode."""
+
+    name: str  # its argument's name, with its unit
+    low: float  # the allowed range
+    high: float
+    default: float  # the paper's setting
+    doc: str  # what it is, for the env's argument table
+
+
+# every condition, declared once, in the order the env draws them (part of what a seed means:
+# do not reorder); the env's arguments, checks, draws and docstring table come from this list
+CONDITION_LIST = (
+    Condition("step_period_s", 0.8, 5.0, 3.0, "T [s], the gait period"),
+    Condition("payload_kg", 0.0, 10.0, 0.0, "torso payload [kg] (plant only)"),
+    Condition("friction", 0.2, 2.0, 1.0, "ground friction"),
+    Condition("model_mass_scale", 0.5, 1.5, 1.0, "controller's link masses / plant's"),
+    Condition("encoder_noise_rad", 0.0, 0.01, 0.0, "encoder noise std [rad]"),
+    Condition("touch_noise_n", 0.0, 20.0, 0.0, "touch-force noise std [N]"),
+    Condition("dob_inertia_scale", 0.25, 2.0, 1.0, "DOB nominal inertia mismatch"),
+    Condition("payload_add_kg", 0.0, 10.0, 0.0,
+              "payload [kg] added mid-course in the plant (a load picked up), at payload_add_step"),
+    Condition("payload_add_step", 0.0, 100.0, 0.0,
+              "the steps landed when payload_add_kg is added (0: never); rounded"),
+    Condition("patch_friction", 0.0, 2.0, 0.0,
+              "friction of a stretch of ground, in the plant (0: no patch)"),
+    Condition("patch_start_m", 0.0, 30.0, 0.0, "where that patch begins [m] (x >= 0.17 m)"),
+    Condition("patch_length_m", 0.0, 5.0, 0.0, "that patch's horizontal length [m] (0: no patch)"),
+)
 # name -> (allowed low, allowed high, the paper's default)
-CONDITIONS = {
-    "step_period_s": (0.8, 5.0, 3.0),
-    "payload_kg": (0.0, 10.0, 0.0),
-    "payload_add_kg": (0.0, 10.0, 0.0),  # added to the plant's payload mid-course ...
-    "payload_add_step": (0.0, 100.0, 0.0),  # ... once this many steps have landed (0: never)
-    "friction": (0.2, 2.0, 1.0),
-    "patch_friction": (0.0, 2.0, 0.0),  # a stretch of ground with this friction (0: none) ...
-    "patch_start_m": (0.0, 30.0, 0.0),  # ... from here (>= terrain.MIN_START_M) ...
-    "patch_length_m": (0.0, 5.0, 0.0),  # ... this long, horizontally (0: none)
-    "model_mass_scale": (0.5, 1.5, 1.0),
-    "encoder_noise_rad": (0.0, 0.01, 0.0),
-    "touch_noise_n": (0.0, 20.0, 0.0),
-    "dob_inertia_scale": (0.25, 2.0, 1.0),
-}
-# the order the env draws them in (part of what a seed means: do not reorder)
-DRAW_ORDER = ("step_period_s", "payload_kg", "friction", "model_mass_scale", "encoder_noise_rad",
-              "touch_noise_n", "dob_inertia_scale", "payload_add_kg", "payload_add_step",
-              "patch_friction", "patch_start_m", "patch_length_m")
+CONDITIONS = {c.name: (c.low, c.high, c.default) for c in CONDITION_LIST}
+DRAW_ORDER = tuple(c.name for c in CONDITION_LIST)
+
+
+def conditions_table() -> str:
+    """The conditions' rows of the env's argument table (its docstring)."""
+    return "\n".join(f"    | {c.name} | {c.default:g} | {c.doc}; within [{c.low:g}, {c.high:g}] |"
+                     for c in CONDITION_LIST)
 
 
 def parse_range(name: str, value, lo: float, hi: float) -> tuple[float, float]:

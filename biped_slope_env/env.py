@@ -23,6 +23,7 @@ from .conditions import (
     ConditionRanges,
     PayloadPickup,
     check_condition,
+    conditions_table,
     friction_patch,
     parse_range,
 )
@@ -95,20 +96,7 @@ class BipedSlopeEnv(gym.Env):
     or the simulator's world state. Layout in ``OBSERVATION_STRUCTURE``; every bound is finite
     (``observation.OBSERVATION_BOUNDS``) and the observation is clipped to it:
 
-    | indices | what | unit | bounds |
-    |---|---|---|---|
-    | 0-5 | joint angles (L hip, knee, ankle, R hip, knee, ankle) | rad | ±2π |
-    | 6-11 | joint velocities | rad/s | ±50 |
-    | 12-15 | touch sensors on (L toe, L heel, R toe, R heel) | 0/1 | [0, 1] |
-    | 16 | support leg (0 left, 1 right) | | [0, 1] |
-    | 17-20 | phase one-hot (settle, swing, arc, double support) | | [0, 1] |
-    | 21 | swing clock, time into the swing / T | | [0, 10] |
-    | 22 | slope estimate of the support plane | rad | ±π/2 |
-    | 23-24 | swing-tip error, reference - response (x, y) | m | ±1 |
-    | 25-26 | COG error, target - response (x, y) | m | ±1 |
-    | 27 | torso angle error θ3^d - θ3 | rad | ±π |
-    | 28 | swing-foot angle error θ6^d - θ6 | rad | ±π |
-    | 29-34 | gains in force, log_r(gain / hand-tuned) | | [-1, 1] |
+{OBSERVATION_TABLE}
 
     The hinges have no stops and the velocities no hard limit: there the bound lies far beyond
     what a walk reaches before it falls (on random gains over the training distribution the
@@ -163,7 +151,9 @@ class BipedSlopeEnv(gym.Env):
     slower gait gets the time it needs.
 
     ## Arguments
-    ``gymnasium.make("BipedSlope-v0", **kwargs)``:
+    ``gymnasium.make("BipedSlope-v0", **kwargs)``; the task conditions (``conditions.
+    CONDITION_LIST``, each a number or a (low, high) range drawn per episode) are keyword
+    arguments too:
 
     | argument | default | meaning |
     |---|---|---|
@@ -173,17 +163,7 @@ class BipedSlopeEnv(gym.Env):
     | gain_ratio | 4.0 | r in gain = hand-tuned × r^a |
     | course_steps | 10 | steps that complete the course |
     | time_limit_s | None | truncation time (None: derived from the step period) |
-    | step_period_s | 3.0 | T; a number or a (low, high) range sampled per episode |
-    | payload_kg | 0.0 | torso payload (plant only); number or range |
-    | payload_add_kg | 0.0 | payload added mid-course, in the plant (a load picked up) |
-    | payload_add_step | 0 | ... once this many steps have landed (0: never); rounded |
-    | friction | 1.0 | ground friction; number or range |
-    | patch_friction | 0.0 | friction of a stretch of ground (0: no patch), in the plant |
-    | patch_start_m, patch_length_m | 0.0 | where the patch begins (x >= 0.17 m), how long |
-    | model_mass_scale | 1.0 | controller's link masses / plant's; number or range |
-    | encoder_noise_rad | 0.0 | encoder noise std; number or range |
-    | touch_noise_n | 0.0 | touch-force noise std [N]; number or range |
-    | dob_inertia_scale | 1.0 | DOB nominal inertia mismatch; number or range |
+{CONDITIONS_TABLE}
     | reward_weights | None | overrides of ``DEFAULT_REWARD_WEIGHTS`` |
     | controller_obs | False | append T and the DOB's estimates to the observation |
     | step_obs | False | also append what the last step taught (``STEP_OBSERVATION_FIELDS``) |
@@ -200,25 +180,21 @@ class BipedSlopeEnv(gym.Env):
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}  # per instance: below
 
     def __init__(self, slope_set: str = "train", train_angle_deg=TRAIN_ANGLE_DEG,
-                 decision_period_s: float = 0.1,
-                 gain_ratio: float = 4.0, course_steps: int = 10,
-                 time_limit_s: float | None = None, step_period_s=3.0, payload_kg=0.0,
-                 friction=1.0, model_mass_scale=1.0, encoder_noise_rad=0.0, touch_noise_n=0.0,
-                 dob_inertia_scale=1.0, payload_add_kg=0.0, payload_add_step=0,
-                 patch_friction=0.0, patch_start_m=0.0, patch_length_m=0.0,
-                 reward_weights: dict | None = None,
-                 controller_obs: bool = False, step_obs: bool = False,
-                 decision: str = "period", terminate_on_success: bool = False,
-                 render_mode: str | None = None,
-                 width: int = 640, height: int = 360,
-                 params: Params = DEFAULT_PARAMS, **unknown) -> None:
+                 decision_period_s: float = 0.1, gain_ratio: float = 4.0,
+                 course_steps: int = 10, time_limit_s: float | None = None,
+                 reward_weights: dict | None = None, controller_obs: bool = False,
+                 step_obs: bool = False, decision: str = "period",
+                 terminate_on_success: bool = False, render_mode: str | None = None,
+                 width: int = 640, height: int = 360, params: Params = DEFAULT_PARAMS,
+                 **conditions) -> None:
         super().__init__()
+        unknown = sorted(set(conditions) - set(CONDITIONS))
         if unknown:
             import inspect
 
             allowed = [p for p in inspect.signature(type(self).__init__).parameters
-                       if p not in ("self", "unknown")]
-            raise ValueError(f"BipedSlope-v0 got unknown argument(s) {sorted(unknown)}; "
+                       if p not in ("self", "conditions")] + list(CONDITIONS)
+            raise ValueError(f"BipedSlope-v0 got unknown argument(s) {unknown}; "
                              f"allowed: {', '.join(allowed)}")
         if not isinstance(params, Params):
             raise ValueError("params must be a biped_slope_env.params.Params")
@@ -248,13 +224,7 @@ class BipedSlopeEnv(gym.Env):
         # "val" (model selection) follows the training range; "test" stays the benchmark's
         angles = self.train_angle_deg if slope_set == "val" else TRAIN_ANGLE_DEG
         self._terrains = None if slope_set == "train" else _slope_set(slope_set, angle_deg=angles)
-        self._ranges = ConditionRanges(
-            step_period_s=step_period_s, payload_kg=payload_kg, friction=friction,
-            model_mass_scale=model_mass_scale, encoder_noise_rad=encoder_noise_rad,
-            touch_noise_n=touch_noise_n, dob_inertia_scale=dob_inertia_scale,
-            payload_add_kg=payload_add_kg, payload_add_step=payload_add_step,
-            patch_friction=patch_friction, patch_start_m=patch_start_m,
-            patch_length_m=patch_length_m)
+        self._ranges = ConditionRanges(**conditions)
         self.conditions = self._ranges.ranges
         self.reward_weights = checked_weights(reward_weights)
         if render_mode is not None and render_mode not in type(self).metadata["render_modes"]:
@@ -466,3 +436,10 @@ class BipedSlopeEnv(gym.Env):
     def close(self) -> None:
         if self._pictures is not None:
             self._pictures.close()
+
+
+# the docstring's generated tables: one copy of each, their declarations
+BipedSlopeEnv.__doc__ = (BipedSlopeEnv.__doc__
+                         .replace("{CONDITIONS_TABLE}", conditions_table())
+                         .replace("{OBSERVATION_TABLE}",
+                                  observation.field_table("OBSERVATION_FIELDS", "    ")))

@@ -11,16 +11,18 @@ field by name. Two optional tails follow the base fields: what the controller it
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 
+from .conditions import CONDITIONS
 from .params import TUNABLE_GAINS
 
 __all__ = ["OBSERVATION_FIELDS", "CONTROLLER_OBSERVATION_FIELDS", "STEP_OBSERVATION_FIELDS",
            "OBSERVATION_STRUCTURE", "CONTROLLER_OBSERVATION_STRUCTURE",
            "STEP_OBSERVATION_STRUCTURE", "OBS_SIZE", "CONTROLLER_OBS_SIZE", "STEP_OBS_SIZE",
            "OBSERVATION_BOUNDS", "observation_field", "observation_size", "observation_bounds",
-           "StepSummary", "write"]
+           "field_table", "StepSummary", "write"]
 
 
 def _layout(fields: tuple[tuple[str, int], ...], start: int = 0) -> dict[str, tuple[int, int]]:
@@ -34,7 +36,7 @@ def _layout(fields: tuple[tuple[str, int], ...], start: int = 0) -> dict[str, tu
 
 OBSERVATION_FIELDS = (
     ("joint_angles_rad", 6),  # encoders, physical order L hip, knee, ankle, R hip, knee, ankle
-    ("joint_velocities_rad_s", 6),
+    ("joint_velocities_rad_s", 6),  # their velocities, the same order
     ("touch", 4),  # 1.0 when on: L toe, L heel, R toe, R heel
     ("support_leg", 1),  # 0 left, 1 right
     ("phase", 4),  # one-hot: settle, swing, arc (toe/heel contact), double support
@@ -42,8 +44,8 @@ OBSERVATION_FIELDS = (
     ("slope_estimate_rad", 1),  # the controller's estimate of the support plane
     ("tip_error_m", 2),  # swing-tip reference - response (x, y), controller's frame
     ("cog_error_m", 2),  # COG target - response (x, y)
-    ("torso_error_rad", 1),  # θ3^d - θ3
-    ("foot_error_rad", 1),  # θ6^d - θ6
+    ("torso_error_rad", 1),  # torso angle error θ3^d - θ3
+    ("foot_error_rad", 1),  # swing-foot angle error θ6^d - θ6
     ("gains_log_ratio", len(TUNABLE_GAINS)),  # log_r(gain / hand-tuned) in force (= last action)
 )
 OBSERVATION_STRUCTURE = _layout(OBSERVATION_FIELDS)
@@ -72,6 +74,7 @@ _SLICES = {name: slice(i, i + n) for name, (i, n) in
            (OBSERVATION_STRUCTURE | CONTROLLER_OBSERVATION_STRUCTURE
             | STEP_OBSERVATION_STRUCTURE).items()}
 _CONTACTS = ("flat", "toe", "heel")
+_LAYOUTS = OBSERVATION_STRUCTURE | CONTROLLER_OBSERVATION_STRUCTURE | STEP_OBSERVATION_STRUCTURE
 _TURN = 2.0 * math.pi
 # every field's bounds (low, high): the observation space's, and ``write`` clips to them. Where
 # the quantity is bounded by what it is (flags, one-hots, ratios, the gait period's allowed
@@ -92,7 +95,7 @@ OBSERVATION_BOUNDS = {
     "torso_error_rad": (-math.pi, math.pi),
     "foot_error_rad": (-math.pi, math.pi),
     "gains_log_ratio": (-1.0, 1.0),  # the action's range
-    "step_period_s": (0.8, 5.0),  # conditions.CONDITIONS["step_period_s"]
+    "step_period_s": CONDITIONS["step_period_s"][:2],  # the condition's allowed range
     "dob_disturbance": (-20.0, 20.0),
     "last_contact": (0.0, 1.0),
     "last_arc_blocked": (0.0, 1.0),
@@ -118,6 +121,33 @@ _ERRORS = slice(_SLICES["tip_error_m"].start, _SLICES["foot_error_rad"].stop)
 assert [n for n, _ in OBSERVATION_FIELDS[7:11]] == ["tip_error_m", "cog_error_m",
                                                      "torso_error_rad", "foot_error_rad"]
 assert _ERRORS.stop - _ERRORS.start == 6
+
+
+def _bound_text(v: float) -> str:
+    for k, name in ((2, "2π"), (1, "π"), (0.5, "π/2")):
+        if abs(abs(v) - k * math.pi) < 1e-12:
+            return ("-" if v < 0 else "") + name
+    return f"{v:g}"
+
+
+def field_table(tuple_name: str, indent: str = "") -> str:
+    """A Markdown table of one declared field tuple (``OBSERVATION_FIELDS``, ...): each
+    field's indices, name, what it is (the comment beside it in this module) and bounds."""
+    import inspect
+    import sys
+
+    fields = getattr(sys.modules[__name__], tuple_name)
+    block = inspect.getsource(sys.modules[__name__]).split(f"\n{tuple_name} = (", 1)[1]
+    block = block.split("\n)", 1)[0]
+    notes = {m.group(1): m.group(2).strip()
+             for m in re.finditer(r'\("(\w+)", [^#\n]*\),\s*#\s*(.*)', block)}
+    rows = ["| indices | field | what | bounds |", "|---|---|---|---|"]
+    for name, _ in fields:
+        i, n = _LAYOUTS[name]
+        lo, hi = OBSERVATION_BOUNDS[name]
+        rows.append(f"| {i if n == 1 else f'{i}-{i + n - 1}'} | `{name}` | "
+                    f"{notes.get(name, '')} | [{_bound_text(lo)}, {_bound_text(hi)}] |")
+    return "\n".join(indent + r for r in rows)
 
 
 def observation_field(obs: np.ndarray, name: str) -> np.ndarray:

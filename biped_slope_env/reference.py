@@ -15,22 +15,6 @@ import re
 __all__ = ["environment_markdown"]
 
 
-def _tail_table(structure: dict, fields: tuple, notes: dict) -> list[str]:
-    rows = ["| indices | field | what |", "|---|---|---|"]
-    for name, _ in fields:
-        i, n = structure[name]
-        where = f"{i}" if n == 1 else f"{i}-{i + n - 1}"
-        rows.append(f"| {where} | `{name}` | {notes.get(name, '')} |")
-    return rows
-
-
-def _field_notes(module_source: str, tuple_name: str) -> dict:
-    """The comment beside each field of a declaration in ``observation.py``."""
-    block = module_source.split(f"{tuple_name} = (", 1)[1].split("\n)", 1)[0]
-    return {m.group(1): m.group(2).strip() for m in
-            re.finditer(r'\("(\w+)", [^)]*\),\s*#\s*(.*)', block)}
-
-
 def environment_markdown() -> str:
     from . import observation
     from .env import BipedSlopeEnv
@@ -38,7 +22,6 @@ def environment_markdown() -> str:
     doc = inspect.getdoc(BipedSlopeEnv)
     doc = re.sub(r"``([^`]+)``", r"`\1`", doc)  # reST literals to Markdown
     doc = re.sub(r"^## ", "## ", doc, flags=re.M)
-    src = inspect.getsource(observation)
     lines = ["# The environment: `BipedSlope-v0`", "",
              "<!-- Rendered from the BipedSlopeEnv docstring by `python -m "
              "biped_slope_env.reference > docs/environment.md`; edit the docstring, not this "
@@ -52,14 +35,10 @@ def environment_markdown() -> str:
              "```", "", doc, "",
              "## The observation's optional tails", "",
              f"`controller_obs=True` appends ({observation.CONTROLLER_OBS_SIZE} numbers in all):",
-             "", *_tail_table(observation.CONTROLLER_OBSERVATION_STRUCTURE,
-                              observation.CONTROLLER_OBSERVATION_FIELDS,
-                              _field_notes(src, "CONTROLLER_OBSERVATION_FIELDS")), "",
+             "", observation.field_table("CONTROLLER_OBSERVATION_FIELDS"), "",
              f"`step_obs=True` (with `controller_obs`) appends ({observation.STEP_OBS_SIZE} in "
              "all):", "",
-             *_tail_table(observation.STEP_OBSERVATION_STRUCTURE,
-                          observation.STEP_OBSERVATION_FIELDS,
-                          _field_notes(src, "STEP_OBSERVATION_FIELDS")), "",
+             observation.field_table("STEP_OBSERVATION_FIELDS"), "",
              "`biped_slope_env.observation.observation_field(obs, name)` reads any field by "
              "name."]
     return "\n".join(lines) + "\n"

@@ -388,3 +388,33 @@ def test_a_copied_env_steps_bit_identically_to_the_original(how):
     original = walk(env)  # first: a copy sharing any state with it would then diverge
     assert walk(copied) == original
     assert np.array_equal(env.reset(seed=5)[0], copied.reset(seed=5)[0])
+
+
+def test_the_documented_arguments_and_observation_tables_are_their_declarations():
+    """The argument table lists exactly the signature's arguments and the declared task
+    conditions, and the observation table's rows are the declared fields, laid out as the
+    env lays them out, with the bounds of its observation space."""
+    import inspect
+    import re
+
+    from biped_slope_env.conditions import CONDITION_LIST
+    from biped_slope_env.env import BipedSlopeEnv
+    from biped_slope_env.observation import OBSERVATION_FIELDS
+
+    doc = inspect.getdoc(BipedSlopeEnv)
+    args = doc.split("## Arguments", 1)[1].split("##", 1)[0]
+    documented = [n.strip() for row in re.findall(r"^\| ([\w, ]+) \|", args, re.M)[1:]
+                  for n in row.split(",")]
+    params = [p for p in inspect.signature(BipedSlopeEnv.__init__).parameters
+              if p not in ("self", "conditions", "params")]
+    assert sorted(documented) == sorted(params + [c.name for c in CONDITION_LIST])
+    assert len(params) + 1 <= 15  # the signature, params included; the conditions by name
+    rows = re.findall(r"^\| ([\d-]+) \| `(\w+)` \|", doc.split("## Observation space")[1]
+                      .split("## Rewards")[0], re.M)
+    assert [name for _, name in rows] == [name for name, _ in OBSERVATION_FIELDS]
+    space = gym.make("BipedSlope-v0").observation_space
+    for where, name in rows:
+        lo, hi = observation_field(space.low, name), observation_field(space.high, name)
+        first = int(where.split("-")[0])
+        assert OBSERVATION_STRUCTURE[name][0] == first and lo.size == OBSERVATION_STRUCTURE[name][1]
+        assert np.all(lo < hi)
