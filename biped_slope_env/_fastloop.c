@@ -101,6 +101,10 @@ static int32_t fall_check(const bse_ctx* c) {
     return FALL_NONE;
 }
 
+/* The fall checks alone, on the state as it is (tests/test_fastloop.py holds them to
+ * run.Simulation.check_fall, case by case). */
+int32_t bse_fall_check(const bse_ctx* c) { return fall_check(c); }
+
 /* Ticks done+1 .. n of a run of n, the fall checks at every check_every-th tick and at the
  * last; stop after a landing or at a fall. Returns the ticks run, or -1 on a MuJoCo error
  * (c->error holds its message; the data is then not to be trusted until reset). */

@@ -124,7 +124,9 @@ def _library():
                               "the loop needs to catch MuJoCo's errors")
         return None
     addr = lambda f: ctypes.cast(f, ctypes.c_void_p).value  # noqa: E731
-    return run, addr(handler), addr(mj.mj_step)
+    lib.bse_fall_check.restype = ctypes.c_int32
+    lib.bse_fall_check.argtypes = [ctypes.POINTER(_Ctx)]
+    return run, addr(handler), addr(mj.mj_step), lib.bse_fall_check
 
 
 PRIVATE_LOG_HANDLER = "_mjPRIVATE_setTlsLogHandler"
@@ -158,7 +160,7 @@ class FastLoop:
     """The C loop bound to one plant (and rebound to its walker and ground as they change)."""
 
     def __init__(self, plant, fall_hip_height_m: float, fall_tilt_rad: float) -> None:
-        run, set_handler, step = _library()
+        run, set_handler, step, self._fall_check = _library()
         self._run = run
         self.plant = plant
         d = plant.data
@@ -209,6 +211,11 @@ class FastLoop:
         if k < 0:
             raise SimulationError(f"MuJoCo: {c.error.decode(errors='replace').strip()}")
         return k, c.t, bool(c.landed), FALL_REASONS.get(c.fallen, "")
+
+    def fall_reason(self, walker) -> str:
+        """The C loop's fall checks on the plant's state as it is (its reason, or "")."""
+        self._bind(walker, self.plant.terrain)
+        return FALL_REASONS.get(self._fall_check(self._ref), "")
 
     @property
     def last_warning(self) -> str:

@@ -119,3 +119,73 @@ def test_a_checkout_that_shadows_an_installed_build_loads_the_installed_one(monk
     assert fastloop._built_library() == str(built)
     monkeypatch.setattr(Dist, "files", [File("biped_slope_env/__init__.py")])
     assert fastloop._built_library() is None  # neither: the slow path, with its reason
+
+
+def test_the_c_fall_checks_are_pythons_for_every_fall_code():
+    """The C loop's fall checks (``_fastloop.c``'s ``fall_check``, its own ground height) give
+    ``Simulation.check_fall``'s reason on the same states: standing, the hip just above and just
+    below its bound over every segment of a ridged course, the torso tilted past its bound, a
+    body touching the ground, a non-finite state and MuJoCo's bad-state warning."""
+    from biped_slope_env.run import FALL_HIP_HEIGHT_M, FALL_TILT_RAD
+
+    terrain = Terrain([(0.25, 9.0), (0.55, -12.0), (0.8, 4.0), (1.1, 0.0)])
+    sim = Simulation(DEFAULT_PARAMS, terrain)
+    sim.run(2000)
+    start = sim.plant.data.qpos.copy(), sim.plant.data.qvel.copy()
+    d, p = sim.plant.data, sim.plant
+
+    def both(change) -> tuple[str, str]:
+        d.qpos[:], d.qvel[:] = start
+        p.body_contacts[:] = 0.0
+        p.warning_counters[:] = 0
+        change()
+        sim.fallen, sim.fall_reason = False, ""
+        python = sim.fall_reason if sim.check_fall() else ""
+        return sim._fast.fall_reason(sim.walker), python
+
+    cases = {"standing": lambda: None,
+             "tilted": lambda: d.qpos.__setitem__(2, FALL_TILT_RAD + 1e-6),
+             "tilted back": lambda: d.qpos.__setitem__(2, -FALL_TILT_RAD - 1e-6),
+             "body contact": lambda: p.body_contacts.__setitem__(3, 1.0),
+             "nan": lambda: d.qvel.__setitem__(4, np.nan),
+             "warning": lambda: p.warning_counters.__setitem__(p.BAD_WARNINGS[0], 1)}
+    for x in np.linspace(0.0, 1.5, 61):  # the hip over every segment, either side of the bound
+        for dz in (-1e-9, 1e-9):
+            def hip(x=x, dz=dz):
+                d.qpos[0], d.qpos[1] = x, terrain.height(x) + FALL_HIP_HEIGHT_M + dz
+            cases[f"hip at {x:.3f} {dz:+g}"] = hip
+    seen = set()
+    for name, change in cases.items():
+        c, python = both(change)
+        assert c == python, name
+        seen.add(python)
+    assert seen == {"", *fastloop.FALL_REASONS.values()}  # every code, and none
+
+
+@pytest.mark.parametrize("seed, action, reason", [
+    (2, [0.715, -0.933, 0.459, -0.649, 0.726, 0.083], "torso tilted"),
+    (8, [-0.832, 0.665, 0.574, -0.521, 0.753, -0.883], "hip too low"),
+])
+def test_a_falling_episode_is_the_same_through_either_loop(seed, action, reason):
+    """Episodes that fall, walked through the C loop and tick by tick: the same fall, at the
+    same tick, after the same torques."""
+    import gymnasium as gym
+
+    import biped_slope_env  # noqa: F401
+
+    def walk(fast: bool):
+        env = gym.make("BipedSlope-v0", step_period_s=(0.8, 3.0), payload_kg=(0, 8),
+                       friction=(0.3, 1.0)).unwrapped
+        env.reset(seed=seed)
+        if not fast:
+            env.sim._fast = None
+        log = env.sim.record_torques()
+        for _ in range(300):
+            _, _, term, trunc, info = env.step(np.array(action, np.float32))
+            if term or trunc:
+                break
+        return info["fall_reason"], env.sim.ticks, np.array(log)
+
+    (r1, t1, tau1), (r2, t2, tau2) = walk(True), walk(False)
+    assert r1 == r2 == reason and t1 == t2
+    assert np.array_equal(tau1, tau2)
