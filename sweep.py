@@ -10,7 +10,7 @@ Every trial is the training run ``train.py`` runs (``agents.training.run.train``
 own run folder ``<out>/<trial>/`` and its own config file ``<out>/<trial>.yml`` (inheriting the
 base config, with the trial's hyperparameters), so a trial is exactly what a person would run
 by hand, and
-``evaluate.py`` and ``agents.training.learning_curve`` read its folder like any other run. Locally,
+``evaluate.py`` and ``agents.analysis.learning_curve`` read its folder like any other run. Locally,
 Ray runs as many trials side by side as there are CPUs (``--cpus-per-trial`` each, one env per
 trial by default); with ``--address`` the same command uses a cluster (the project must be
 installed on its nodes).
@@ -22,7 +22,7 @@ save (``train.py --resume``), with the step count intact; finished trials are no
 The results gather into ``<out>/sweep.json`` and ``sweep.csv``: one row per trial with its
 seed, its hyperparameters, the steps it trained and its best ``val`` evaluation (success rate
 first, return second; the one its ``best_model.zip`` holds). ``evaluate.py --policy
-sweep:<out>`` evaluates every trial's best model; ``python -m agents.training.learning_curve
+sweep:<out>`` evaluates every trial's best model; ``python -m agents.analysis.learning_curve
 --sweep <out>`` plots every trial's curves on one figure.
 """
 

@@ -27,7 +27,7 @@ from bench_tick import bare_mj_step  # benchmarks/, the script's own folder
 
 import biped_slope_env  # noqa: F401
 from biped_slope_env.params import DEFAULT_PARAMS
-from biped_slope_env.run import Simulation
+from biped_slope_env.simulation import Simulation
 from biped_slope_env.terrain import Terrain
 
 

@@ -27,7 +27,7 @@ import mujoco
 import numpy as np
 
 from biped_slope_env.params import DEFAULT_PARAMS
-from biped_slope_env.run import Simulation
+from biped_slope_env.simulation import Simulation
 from biped_slope_env.terrain import Terrain
 
 

@@ -18,7 +18,7 @@ import numpy as np
 from tqdm import tqdm
 
 from biped_slope_env.params import DEFAULT_PARAMS
-from biped_slope_env.run import Simulation, run_episode
+from biped_slope_env.simulation import Simulation, run_episode
 from biped_slope_env.terrain import Terrain
 from biped_slope_env.workers import process_pool
 

@@ -29,7 +29,7 @@ import numpy as np
 
 from biped_slope_env.fileio import atomic_write_text, save_figure
 from biped_slope_env.params import DEFAULT_PARAMS
-from biped_slope_env.run import run_episode
+from biped_slope_env.simulation import run_episode
 from biped_slope_env.terrain import Terrain
 from biped_slope_env.workers import process_pool
 

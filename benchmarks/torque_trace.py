@@ -21,7 +21,7 @@ import sys
 import numpy as np
 
 from biped_slope_env.params import DEFAULT_PARAMS
-from biped_slope_env.run import Simulation
+from biped_slope_env.simulation import Simulation
 from biped_slope_env.terrain import Terrain
 
 TERRAINS = {"paper": [(0.22, 7.18)], "down": [(0.22, -7.18)], "flat": []}

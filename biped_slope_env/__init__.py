@@ -15,7 +15,7 @@ __all__ = [
 ]
 _TERRAIN_NAMES = ("SLOPE_SETS", "Terrain", "parse_terrain", "sample_terrain", "slope_set")
 
-try:  # the controller, the plant and run.py need no Gymnasium: only the env does
+try:  # the controller, the plant and the simulation need no Gymnasium: only the env does
     from gymnasium.envs.registration import register, registry
 except ModuleNotFoundError:
     pass

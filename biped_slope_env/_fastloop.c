@@ -4,7 +4,7 @@
  * Python calls bse_run once per decision (through ctypes, which releases the GIL); each tick
  * calls the compiled controller (a numba cfunc) on the sensor readings MuJoCo left in
  * d->sensordata, which writes the torques into d->ctrl, then mj_step; every check_every ticks
- * the fall checks of run.Simulation.check_fall run on the state (the same arithmetic, the same
+ * the fall checks of simulation.Simulation.check_fall run on the state (the same arithmetic, the same
  * order). A MuJoCo error must not return into MuJoCo and must not unwind through numba's
  * frames, so a thread-local log handler, installed for the call only, longjmps back here with
  * MuJoCo's message; warnings are counted and their last message kept instead of written to
@@ -85,7 +85,7 @@ static double ground_height(const bse_ctx* c, double x) {
     return c->ground_h[i] + (x - c->ground_x[i]) * c->ground_tan[i];
 }
 
-/* run.Simulation.check_fall: which check fires, in its order */
+/* simulation.Simulation.check_fall: which check fires, in its order */
 static int32_t fall_check(const bse_ctx* c) {
     double total = 0.0;
     for (int32_t i = 0; i < 3; i++)
@@ -102,7 +102,7 @@ static int32_t fall_check(const bse_ctx* c) {
 }
 
 /* The fall checks alone, on the state as it is (tests/test_fastloop.py holds them to
- * run.Simulation.check_fall, case by case). */
+ * simulation.Simulation.check_fall, case by case). */
 int32_t bse_fall_check(const bse_ctx* c) { return fall_check(c); }
 
 /* Ticks done+1 .. n of a run of n, the fall checks at every check_every-th tick and at the

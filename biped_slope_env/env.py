@@ -1,7 +1,7 @@
 """``BipedSlope-v0``: the paper's walking controller with its gains as actions.
 
 The env composes: terrain and robot model -> plant (MuJoCo) -> sensors -> controller -> torques
--> plant (``run.Simulation``). It adds the actions (residuals on the gains), the observation
+-> plant (``simulation.Simulation``). It adds the actions (residuals on the gains), the observation
 (``observation``), the reward (``rewards``), the task conditions and their mid-course events
 (``conditions``) and the pictures (``rendering``). The reference tables are in the class
 docstring.
@@ -43,7 +43,7 @@ from .params import DEFAULT_PARAMS, TUNABLE_GAINS, Params
 from .rendering import Renderer, has_display
 from .rewards import DEFAULT_REWARD_WEIGHTS, REWARD_TERMS, reward_terms
 from .rewards import reward_weights as checked_weights
-from .run import Simulation
+from .simulation import Simulation
 from .terrain import MAX_ANGLE_DEG, TRAIN_ANGLE_DEG, Terrain, sample_terrain
 from .terrain import slope_set as _slope_set
 

@@ -15,7 +15,7 @@ from .env import GAIN_NAMES  # noqa: E402
 from .fileio import save_figure  # noqa: E402
 from .params import DEFAULT_PARAMS  # noqa: E402
 from .plots import stick_diagram  # noqa: E402
-from .run import EpisodeLog  # noqa: E402
+from .simulation import EpisodeLog  # noqa: E402
 
 __all__ = ["write_all", "comparison_chart", "ground_text"]
 

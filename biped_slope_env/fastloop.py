@@ -47,7 +47,7 @@ class _Ctx(ctypes.Structure):
                 ("error", ctypes.c_char * 1024), ("warning", ctypes.c_char * 1024)]
 
 
-# run.Simulation.check_fall's reasons, by the C loop's codes
+# simulation.Simulation.check_fall's reasons, by the C loop's codes
 FALL_REASONS = {1: "simulation unstable", 2: "hip too low", 3: "torso tilted",
                 4: "body touched the ground"}
 

@@ -194,7 +194,7 @@ def write(o: np.ndarray, sim, action: np.ndarray, controller_obs: bool,
           summary: StepSummary | None, course_steps: int) -> np.ndarray:
     """Fill ``o`` from what the robot senses and its controller believes; return a copy.
 
-    ``sim`` is the running ``run.Simulation`` (its sensors as the controller read them, noise
+    ``sim`` is the running ``simulation.Simulation`` (its sensors as the controller read them, noise
     included), ``action`` the residual in force; ``summary`` is given for ``step_obs``.
     """
     w, f = sim.walker, _SLICES

@@ -17,7 +17,7 @@ from rich.table import Table
 
 from .params import DEFAULT_PARAMS
 from .plots import save_paper_figures
-from .run import run_episode
+from .simulation import run_episode
 from .terrain import parse_terrain
 
 

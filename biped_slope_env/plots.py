@@ -15,7 +15,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .fileio import save_figure  # noqa: E402
-from .run import EpisodeLog  # noqa: E402
+from .simulation import EpisodeLog  # noqa: E402
 from .terrain import Terrain  # noqa: E402
 
 __all__ = ["stick_diagram", "slope_estimate", "cog_tracking", "tip_tracking",

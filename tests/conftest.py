@@ -12,7 +12,7 @@ import ctypes  # noqa: E402
 import pytest  # noqa: E402
 
 from biped_slope_env.params import DEFAULT_PARAMS  # noqa: E402
-from biped_slope_env.run import Simulation, run_episode  # noqa: E402
+from biped_slope_env.simulation import Simulation, run_episode  # noqa: E402
 from biped_slope_env.terrain import Terrain  # noqa: E402
 
 

@@ -161,7 +161,7 @@ def test_console_table_keeps_its_units():
 
 def test_stick_diagram_ground_fill_stays_near_the_ground_in_view():
     from biped_slope_env.plots import stick_diagram
-    from biped_slope_env.run import EpisodeLog
+    from biped_slope_env.simulation import EpisodeLog
     from biped_slope_env.terrain import Terrain
 
     # a robot near x = 0 over a ground that drops 1.7 m far beyond the plotted range

@@ -17,7 +17,7 @@ from biped_slope_env.env import (
     observation_field,
 )
 from biped_slope_env.params import DEFAULT_PARAMS
-from biped_slope_env.run import Simulation
+from biped_slope_env.simulation import Simulation
 from biped_slope_env.terrain import Terrain, slope_set
 from biped_slope_env.workers import START_METHOD
 
@@ -352,9 +352,9 @@ def test_step_obs_says_what_the_last_step_taught():
 
 
 def test_the_environment_page_is_the_docstring_rendered():
-    """``docs/environment.md`` is ``python -m biped_slope_env.reference``'s output: the env's
+    """``docs/environment.md`` is ``python -m biped_slope_env.environment_page``'s output: the env's
     tables have one copy, its docstring."""
-    from biped_slope_env.reference import environment_markdown
+    from biped_slope_env.environment_page import environment_markdown
 
     assert (ROOT / "docs" / "environment.md").read_text() == environment_markdown()
 

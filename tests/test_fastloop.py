@@ -10,7 +10,7 @@ import pytest
 from biped_slope_env import fastloop
 from biped_slope_env.params import DEFAULT_PARAMS
 from biped_slope_env.plant import Plant
-from biped_slope_env.run import Simulation
+from biped_slope_env.simulation import Simulation
 from biped_slope_env.terrain import Terrain
 
 
@@ -21,10 +21,10 @@ def test_the_compiled_loop_is_built():
 
 
 def test_without_the_compiled_loop_a_simulation_says_so_once(monkeypatch, capsys):
-    from biped_slope_env import run
+    from biped_slope_env import simulation
 
-    monkeypatch.setattr(run.fastloop, "available", lambda: False)
-    monkeypatch.setattr(run, "_noticed_slow_path", False)
+    monkeypatch.setattr(simulation.fastloop, "available", lambda: False)
+    monkeypatch.setattr(simulation, "_noticed_slow_path", False)
     sims = [Simulation(DEFAULT_PARAMS) for _ in range(2)]
     assert all(sim._fast is None for sim in sims)
     err = capsys.readouterr().err.splitlines()
@@ -126,7 +126,7 @@ def test_the_c_fall_checks_are_pythons_for_every_fall_code():
     ``Simulation.check_fall``'s reason on the same states: standing, the hip just above and just
     below its bound over every segment of a ridged course, the torso tilted past its bound, a
     body touching the ground, a non-finite state and MuJoCo's bad-state warning."""
-    from biped_slope_env.run import FALL_HIP_HEIGHT_M, FALL_TILT_RAD
+    from biped_slope_env.simulation import FALL_HIP_HEIGHT_M, FALL_TILT_RAD
 
     terrain = Terrain([(0.25, 9.0), (0.55, -12.0), (0.8, 4.0), (1.1, 0.0)])
     sim = Simulation(DEFAULT_PARAMS, terrain)

@@ -114,7 +114,7 @@ def test_controller_runs_without_gymnasium_and_mujoco_installed():
 def test_plant_and_run_import_without_gymnasium():
     _run_without({"gymnasium"},
                  "from biped_slope_env.params import DEFAULT_PARAMS",
-                 "from biped_slope_env.run import run_episode",
+                 "from biped_slope_env.simulation import run_episode",
                  "from biped_slope_env.terrain import Terrain",
                  "sim, log = run_episode(DEFAULT_PARAMS, Terrain([]), steps=1)",
                  "assert log.steps == 1 and not log.fallen")

@@ -124,8 +124,8 @@ def test_the_cell_oracle_searches_each_cell_on_its_own_fresh_draws_and_resumes(
 def test_distilling_recovers_a_schedule_exactly_and_interpolates_as_a_schedule_does():
     """Actions that are a schedule over the distillation's grid are fitted back to that table
     (the ridge aside), and the fitted table, written as a schedule, acts as the fit says."""
+    from agents.analysis.distill import GRID, INPUTS, fit_table, weights
     from agents.policies.schedule import SchedulePolicy
-    from agents.search.distill import GRID, INPUTS, fit_table, weights
 
     rng = np.random.default_rng(1)
     corners = int(np.prod([len(g) for g in GRID]))

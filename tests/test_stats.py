@@ -342,7 +342,7 @@ def test_nuisance_variants_are_scored_together_as_one_success_probability():
 def test_sample_efficiency_averages_seeds_on_the_evaluations_they_share(tmp_path):
     """Two learners, two seeds each: the mean and range per evaluation, the plateau where the
     mean first comes within 0.02 of its best; runs evaluated elsewhere are an error."""
-    from agents.training.sample_efficiency import summarise
+    from agents.analysis.sample_efficiency import summarise
 
     def run(name, succ, steps=(3000, 6000, 9000)):
         d = tmp_path / name
@@ -361,7 +361,7 @@ def test_sample_efficiency_averages_seeds_on_the_evaluations_they_share(tmp_path
     assert out["B"]["decisions"] == [3000, 6000]  # the evaluations both seeds reached
     with pytest.raises(ValueError, match="other decisions"):
         summarise({"C": [run("c0", [0.5, 0.5]), run("c1", [0.5, 0.5], steps=(2000, 4000))]})
-    from agents.training.sample_efficiency import main
+    from agents.analysis.sample_efficiency import main
 
     main(["--group", "A", str(tmp_path / "a0"), str(tmp_path / "a1"), "--reference", "base",
           "0.55", "--out", str(tmp_path / "se.png")])

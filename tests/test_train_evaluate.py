@@ -15,7 +15,7 @@ from agents.policies import ConstantPolicy, PolicyError, SB3Policy, load_policy,
 from agents.training.config import load_config
 from agents.training.saving import restore_evaluations
 from biped_slope_env.params import DEFAULT_PARAMS
-from biped_slope_env.run import run_episode
+from biped_slope_env.simulation import run_episode
 from biped_slope_env.terrain import Terrain
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]

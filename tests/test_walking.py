@@ -8,7 +8,7 @@ from conftest import walk
 
 from biped_slope_env.controller import gait
 from biped_slope_env.params import DEFAULT_PARAMS
-from biped_slope_env.run import Simulation, run_episode
+from biped_slope_env.simulation import Simulation, run_episode
 from biped_slope_env.terrain import Terrain
 
 

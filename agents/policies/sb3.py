@@ -81,7 +81,7 @@ def _run_config(folder: pathlib.Path) -> dict:
 
 def _algo(model_path: pathlib.Path):
     """The algorithm class that saved the archive, from its policy class's module."""
-    from agents.training.model import algo_class
+    from .algos import algo_class
 
     try:
         with zipfile.ZipFile(model_path) as z:

@@ -10,29 +10,9 @@ from __future__ import annotations
 import importlib
 import inspect
 
-__all__ = ["algo_class", "check_hyperparams", "make_model", "rollout_steps", "is_on_policy",
-           "RECURRENT_POLICIES"]
+from agents.policies.algos import algo_class
 
-RECURRENT_POLICIES = ("MlpLstmPolicy",)  # policies that need sb3-contrib's RecurrentPPO
-
-
-def algo_class(algo: str = "ppo", policy: str = "MlpPolicy"):
-    """The SB3 algorithm class of ``algo`` (and, for PPO, the policy)."""
-    if algo == "sac":
-        from stable_baselines3 import SAC
-
-        return SAC
-    if algo == "tqc":
-        from sb3_contrib import TQC
-
-        return TQC
-    if isinstance(policy, str) and policy in RECURRENT_POLICIES:
-        from sb3_contrib import RecurrentPPO
-
-        return RecurrentPPO
-    from stable_baselines3 import PPO
-
-    return PPO
+__all__ = ["check_hyperparams", "make_model", "rollout_steps", "is_on_policy"]
 
 
 def is_on_policy(algo: str) -> bool:

@@ -253,11 +253,12 @@ def _train(args: TrainArgs, run: Prepared) -> int:
     from stable_baselines3.common.callbacks import CallbackList
     from stable_baselines3.common.vec_env import VecNormalize
 
+    from agents.policies.algos import algo_class
     from agents.policies.sb3 import OFFSET_FILE
     from agents.training import callbacks as cbs
     from agents.training.config import build
     from agents.training.envs import make_vec_env
-    from agents.training.model import algo_class, is_on_policy, make_model, rollout_steps
+    from agents.training.model import is_on_policy, make_model, rollout_steps
     from agents.training.saving import (
         atomic_save_model,
         atomic_save_replay_buffer,

@@ -23,7 +23,7 @@ def run_policy_episode(policy, spec: EpisodeSpec, record: bool = False, video: b
     import gymnasium as gym
 
     from ..observation import observation_field
-    from ..run import LandingTracker, stick_points
+    from ..simulation import LandingTracker, stick_points
 
     kwargs = {**(env_kwargs or {}), **spec.conditions}
     if video:

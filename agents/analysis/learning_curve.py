@@ -1,9 +1,9 @@
 """Learning curves of a train.py run: training return (TensorBoard) and held-out evaluations.
 
-    python -m agents.training.learning_curve runs/ppo_s0 --out docs/learning_curve.png
-    python -m agents.training.learning_curve runs/ppo_wide_s0 runs/ppo_wide_s1 \
+    python -m agents.analysis.learning_curve runs/ppo_s0 --out docs/learning_curve.png
+    python -m agents.analysis.learning_curve runs/ppo_wide_s0 runs/ppo_wide_s1 \
         --out docs/learning_curve_wide.png
-    python -m agents.training.learning_curve --sweep runs/sweep --out figures/curves.png
+    python -m agents.analysis.learning_curve --sweep runs/sweep --out figures/curves.png
 
 Panels: the training return (TensorBoard) with each evaluation's mean return, the episode
 length, and each evaluation's success rate on ``val`` (runs that select on a fixed suite).

@@ -1,6 +1,6 @@
 """A learned policy distilled into a schedule over what the controller knows: context or online?
 
-    python -m agents.search.distill --policy models/ppo \\
+    python -m agents.analysis.distill --policy models/ppo \\
         --load-estimator models/contenders/load_estimator.json --episodes 300 \\
         --out models/contenders/ppo_distilled.json
 
@@ -117,7 +117,7 @@ def main(argv=None) -> int:
                    distilled_from=args.policy, decisions=len(rows), episodes=len(specs),
                    fit_rms_action=rms, action_std=float(np.std(actions, axis=0).mean()),
                    draws=f"cmaes.generation_draw(seed={args.seed}, {DRAW_GENERATION})",
-                   command=" ".join(["python -m agents.search.distill", *sys.argv[1:]]))
+                   command=" ".join(["python -m agents.analysis.distill", *sys.argv[1:]]))
     print(f"wrote {args.out}: {len(rows)} decisions of {len(specs)} episodes, fit rms "
           f"{rms:.3f} action units (the policy's own spread {np.std(actions, axis=0).mean():.3f})")
     return 0

@@ -1,6 +1,6 @@
 """The environment's reference page, rendered from the ``BipedSlopeEnv`` docstring.
 
-    python -m biped_slope_env.reference > docs/environment.md
+    python -m biped_slope_env.environment_page > docs/environment.md
 
 The docstring is the one copy of the env's reference tables (Gymnasium's convention); this
 renders it as Markdown for ``docs/``, with the optional observation tails laid out from their
@@ -24,8 +24,8 @@ def environment_markdown() -> str:
     doc = re.sub(r"^## ", "## ", doc, flags=re.M)
     lines = ["# The environment: `BipedSlope-v0`", "",
              "<!-- Rendered from the BipedSlopeEnv docstring by `python -m "
-             "biped_slope_env.reference > docs/environment.md`; edit the docstring, not this "
-             "page. -->", "",
+             "biped_slope_env.environment_page > docs/environment.md`; edit the docstring, not "
+             "this page. -->", "",
              "```python",
              "import gymnasium as gym",
              "import biped_slope_env  # registers BipedSlope-v0", "",

@@ -1,6 +1,6 @@
 """Sample efficiency of learners side by side: selection success against decisions, per seed.
 
-    python -m agents.training.sample_efficiency --group PPO runs/ppo_context/s0 \\
+    python -m agents.analysis.sample_efficiency --group PPO runs/ppo_context/s0 \\
         runs/ppo_context/s1 runs/ppo_context/s2 --group SAC runs/sac_context/s0 \\
         runs/sac_context/s1 runs/sac_context/s2 --out docs/figures/sample_efficiency.png
 
