@@ -16,6 +16,29 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from agents.harness.ledger import (
+    check_outcomes,
+    earlier_walk,
+    keep_outcomes,
+    read_ledger,
+    record_walks,
+    start_walks,
+)
+from agents.harness.partial import (
+    PARTIAL_NAME,
+    load_partial,
+    save_partial,
+    walk_key,
+)
+from agents.harness.report import add_paired, console_table, git_commit, plural, write_results
+from agents.harness.stats import aggregate
+from agents.harness.workers import (
+    Interrupted,
+    interrupts_raise,
+    map_jobs,
+    progress_bar,
+    ray_cluster,
+)
 from agents.policies import (
     PolicyError,
     expand_specs,
@@ -24,30 +47,7 @@ from agents.policies import (
     run_job,
     what_walks,
 )
-from biped_slope_env.benchmark import (
-    EpisodeSpec,
-    add_paired,
-    aggregate,
-    console_table,
-    perturbed,
-    suite,
-    write_results,
-)
-from biped_slope_env.benchmark.ledger import (
-    check_outcomes,
-    earlier_walk,
-    keep_outcomes,
-    read_ledger,
-    record_walks,
-    start_walks,
-)
-from biped_slope_env.benchmark.partial import (
-    PARTIAL_NAME,
-    load_partial,
-    save_partial,
-    walk_key,
-)
-from biped_slope_env.benchmark.report import git_commit, plural
+from biped_slope_env.benchmark import EpisodeSpec, perturbed, suite
 from biped_slope_env.benchmark.suites import (
     STRATIFIED,
     course_reach_m,
@@ -58,19 +58,12 @@ from biped_slope_env.benchmark.suites import (
 from biped_slope_env.env import check_condition
 from biped_slope_env.fileio import atomic_path
 from biped_slope_env.terrain import parse_terrain
-from biped_slope_env.workers import (
-    Interrupted,
-    interrupts_raise,
-    map_jobs,
-    progress_bar,
-    ray_cluster,
-)
 
 __all__ = ["EvaluateArgs", "evaluate", "build_sets", "parse_conditions", "fixed_suite_warnings",
            "course_warnings", "DEFAULT_STEPS", "LEDGER"]
 
 DEFAULT_STEPS = 10  # the env's course_steps
-# every policy's walk of heldout (biped_slope_env.benchmark.ledger)
+# every policy's walk of heldout (agents.harness.ledger)
 LEDGER = pathlib.Path(__file__).resolve().parents[1] / "docs" / "data" / "heldout_walks.json"
 
 @dataclass
@@ -304,7 +297,7 @@ def evaluate(args: EvaluateArgs) -> int:
     add_paired(rows)
     console.print(console_table(rows, f"{plural(len(per_episode), 'episode')}, seed {args.seed}"))
     if not args.no_plots:
-        from biped_slope_env import eval_plots
+        from agents.harness import plots as eval_plots
 
         written += eval_plots.write_all(rows, recorded, dict(sets), out)
     written = write_results(out, rows, per_episode, args.command, args.seed, written,

@@ -17,10 +17,10 @@ from dataclasses import replace
 import numpy as np
 from tqdm import tqdm
 
+from agents.harness.workers import process_pool
 from biped_slope_env.params import DEFAULT_PARAMS
 from biped_slope_env.simulation import Simulation, run_episode
 from biped_slope_env.terrain import Terrain
-from biped_slope_env.workers import process_pool
 
 PAPER = Terrain([(0.22, 7.18)])
 NOISE_N = (0.0, 0.5, 1.0)  # touch-force noise std [N] (the threshold is 2 N)

@@ -27,11 +27,11 @@ import time
 
 import numpy as np
 
+from agents.harness.workers import process_pool
 from biped_slope_env.fileio import atomic_write_text, save_figure
 from biped_slope_env.params import DEFAULT_PARAMS
 from biped_slope_env.simulation import run_episode
 from biped_slope_env.terrain import Terrain
-from biped_slope_env.workers import process_pool
 
 ANGLES = (0.0, 3.0, 5.0, 7.18, 10.0, 15.0, 20.0, -3.0, -5.0, -7.18, -10.0)
 

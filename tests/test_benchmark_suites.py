@@ -352,7 +352,7 @@ def test_the_kept_heldout_outcomes_are_the_ledgers_walks():
     """Every complete walk in the held-out ledger has its outcomes kept, one row per walk of
     the suite, on exactly the suite's episodes, with the ledger's success count; no policy is
     kept that the ledger does not list, and none twice."""
-    from biped_slope_env.benchmark.ledger import outcomes_path, read_ledger
+    from agents.harness.ledger import outcomes_path, read_ledger
     from biped_slope_env.benchmark.stratified import heldout_suite
 
     ledger = "docs/data/heldout_walks.json"

@@ -18,7 +18,7 @@ import yaml
 import evaluate
 import train
 from agents import evaluation
-from biped_slope_env.workers import START_METHOD, process_pool
+from agents.harness.workers import START_METHOD, process_pool
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
@@ -146,7 +146,7 @@ def test_results_files_manifest_and_the_wrote_line(short_eval):
 def test_console_table_keeps_its_units():
     from rich.console import Console
 
-    from biped_slope_env.benchmark import console_table
+    from agents.harness.report import console_table
 
     row = {"policy": "p", "slope_set": "s", "episodes": 1, "success_rate": 1.0,
            "success_ci95": [0.2, 1.0], "distance_m": 0.97, "slope_error_deg": 0.1,
@@ -388,7 +388,7 @@ def test_a_heldout_walk_is_in_the_ledger_from_its_first_episode(tmp_path, monkey
 
 def test_evaluate_in_a_log_file_says_how_far_it_is(capsys):
     """Without a terminal the bar would be silent for the whole walk: a line instead."""
-    from biped_slope_env.workers import LineProgress
+    from agents.harness.workers import LineProgress
 
     bar = LineProgress(4, "episodes", every_s=0.0)
     for _ in range(4):
@@ -489,7 +489,7 @@ def test_a_yaml_error_names_its_line_and_column(tmp_path):
 
 
 def test_the_paired_table_reads_first_policy_minus_each_other():
-    from biped_slope_env.benchmark.report import add_paired, paired_table
+    from agents.harness.report import add_paired, paired_table
 
     def rows(policy, wins):
         return {"policy": policy, "slope_set": "s",

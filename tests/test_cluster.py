@@ -102,7 +102,7 @@ def two_nodes():
 
 
 def evaluate_excludes() -> list[str]:
-    from biped_slope_env.workers import RAY_EXCLUDES
+    from agents.harness.workers import RAY_EXCLUDES
 
     return RAY_EXCLUDES
 

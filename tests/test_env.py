@@ -8,6 +8,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import biped_slope_env  # noqa: F401  (registers BipedSlope-v0)
+from agents.harness.workers import START_METHOD
 from agents.training.config import load_config
 from biped_slope_env.env import (
     CONTROLLER_OBSERVATION_STRUCTURE,
@@ -19,7 +20,6 @@ from biped_slope_env.env import (
 from biped_slope_env.params import DEFAULT_PARAMS
 from biped_slope_env.simulation import Simulation
 from biped_slope_env.terrain import Terrain, slope_set
-from biped_slope_env.workers import START_METHOD
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 

@@ -273,7 +273,7 @@ def test_sigterm_stops_a_pools_workers():
     """A search killed by SIGTERM while ``map_jobs`` runs its pool (a ``nohup`` job stopped by
     ``kill``) raises ``Interrupted`` and leaves no worker behind: none outlives the command."""
     code = ("import sys, time\n"
-            "from biped_slope_env.workers import Interrupted, map_jobs\n"
+            "from agents.harness.workers import Interrupted, map_jobs\n"
             "try:\n    map_jobs(time.sleep, [120, 120], workers=2)\n"
             "except Interrupted:\n    sys.exit(130)\n")
     proc = subprocess.Popen([sys.executable, "-c", code], cwd=ROOT, start_new_session=True)
@@ -307,7 +307,7 @@ def test_a_search_cli_stopped_by_sigterm_says_so_in_one_line():
     ``main`` (here inside a pool it opened itself, as the pool oracle does) stops the workers
     and ends in one line naming what is kept, exit 130, no traceback."""
     code = ("import sys, time\n"
-            "from biped_slope_env.workers import exit_on_interrupt, process_pool\n"
+            "from agents.harness.workers import exit_on_interrupt, process_pool\n"
             "def main():\n"
             "    with process_pool(2) as pool:\n"
             "        list(pool.map(time.sleep, [120, 120]))\n"

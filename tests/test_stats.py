@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from biped_slope_env.benchmark.stats import (
+from agents.harness.stats import (
     holm,
     paired_bootstrap_ci,
     stratified_bootstrap_ci,
@@ -69,7 +69,7 @@ def test_rliable_summary_of_seeds_on_a_known_case():
 
 
 def test_cell_table_sums_each_stratum_and_keeps_the_change_courses_apart():
-    from biped_slope_env.benchmark.report import cell_table
+    from agents.harness.report import cell_table
 
     cells = {"a|x|p": [1, 2], "a|y|p": [2, 3], "b|x|p": [0, 1], "change": [1, 4]}
     text = cell_table([{"slope_set": "dev", "policy": "P", "cells": cells}])
@@ -149,7 +149,7 @@ def test_goal_check_on_a_known_case():
     and the hand-tuned gains walk half, loses band 'down|T2' 5/20 against 20/20 to both, and
     beats the oracle on the change courses 18/20 to 4/20; three seeds."""
     from agents.analysis.goals import check
-    from biped_slope_env.benchmark.stats import one_sided_power
+    from agents.harness.stats import one_sided_power
 
     cells = ["flat|T1|x"] * 20 + ["down|T2|y"] * 20 + ["change"] * 20
     pol = [1] * 20 + [1] * 5 + [0] * 15 + [1] * 18 + [0] * 2
@@ -193,7 +193,7 @@ def test_the_detectable_difference_is_where_the_paired_interval_reaches_zero():
     """At d = detectable_difference(p, n) the normal interval of a paired difference with
     discordance p on n episodes has its lower end at zero; the bootstrap's agrees on a known
     case: 60 episodes, 8 won and 2 lost (d = 0.1, discordance 1/6)."""
-    from biped_slope_env.benchmark.stats import detectable_difference, paired_bootstrap_ci
+    from agents.harness.stats import detectable_difference, paired_bootstrap_ci
 
     p, n = 0.17, 60
     d = detectable_difference(p, n)
@@ -211,8 +211,8 @@ def test_the_detectable_difference_is_where_the_paired_interval_reaches_zero():
 
 
 def test_merging_two_runs_episodes_pairs_them_as_one_run_would(tmp_path):
-    from biped_slope_env.benchmark.merge import merge_rows
-    from biped_slope_env.benchmark.stats import METRICS
+    from agents.harness.merge import merge_rows
+    from agents.harness.stats import METRICS
 
     cells = ["a"] * 6 + ["change"] * 6
     ok = {"old": [1, 1, 1, 0, 0, 0] + [1, 0, 0, 0, 0, 0],
@@ -231,7 +231,7 @@ def test_merging_two_runs_episodes_pairs_them_as_one_run_would(tmp_path):
     assert (vs_old["wins"], vs_old["losses"]) == (4, 0) and vs_old["diff"] == pytest.approx(4 / 12)
     with pytest.raises(ValueError, match="in two of the files"):
         merge_rows([run("old"), run("old")])
-    from biped_slope_env.benchmark.merge import read_episodes
+    from agents.harness.merge import read_episodes
 
     path = tmp_path / "episodes.json"
     path.write_text(json.dumps(run("old")))
@@ -317,8 +317,8 @@ def test_an_oracle_known_by_counts_in_some_cells_gives_every_placement_of_them()
 def test_nuisance_variants_are_scored_together_as_one_success_probability():
     """Two variants per episode: a group's score is the fraction walked; the sign test and the
     intervals count groups, not walks (variants of one episode are not independent)."""
-    from biped_slope_env.benchmark.report import add_paired
-    from biped_slope_env.benchmark.stats import paired_success, unit_scores
+    from agents.harness.report import add_paired
+    from agents.harness.stats import paired_success, unit_scores
 
     def run(name, ok):
         return [dict(policy=name, cell=c, group=f"{c}#{i // 2}", seed=i, success=bool(v))

@@ -310,7 +310,7 @@ def test_a_recurrent_policy_keeps_its_memory_through_an_episode(tmp_path):
 
 
 def test_paired_comparison_counts_discordant_episodes():
-    from biped_slope_env.benchmark import paired_success
+    from agents.harness.stats import paired_success
 
     a = [{"seed": i, "success": s} for i, s in enumerate([1, 1, 1, 1, 1, 1, 1, 0])]
     b = [{"seed": i, "success": s} for i, s in enumerate([0, 0, 0, 0, 0, 0, 1, 1])]

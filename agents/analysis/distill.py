@@ -26,7 +26,7 @@ import sys
 
 import numpy as np
 
-from biped_slope_env.workers import exit_on_interrupt, map_jobs
+from agents.harness.workers import exit_on_interrupt, map_jobs
 
 INPUTS = ("step_period_s", "load_estimate_kg", "slope_estimate_deg")
 GRID = ((1.0, 1.5, 2.0, 2.5, 3.0), (0.0, 2.5, 5.0), (-10.0, 0.0, 10.0))

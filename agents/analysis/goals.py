@@ -51,7 +51,7 @@ LEARNED = ("ppo:", "sac:", "tqc:")  # how evaluate.py names an SB3 run's models
 
 def scores(episodes: list[dict], name: str) -> tuple[np.ndarray, np.ndarray, list]:
     """``name``'s unit scores, the units' cells and keys (``stats.unit_scores``)."""
-    from biped_slope_env.benchmark.stats import unit_scores
+    from agents.harness.stats import unit_scores
 
     mine = [e for e in episodes if e["policy"] == name and e.get("cell")]
     if not mine:
@@ -87,7 +87,7 @@ def check(episodes: list[dict], policy: str, oracle: dict | None = None,
           learned: tuple[str, ...] = LEARNED, seeds: tuple[str, ...] = (),
           drop: float = 0.2) -> dict:
     """The goals (a)-(d) for ``policy`` on ``episodes`` (one suite's)."""
-    from biped_slope_env.benchmark.stats import (
+    from agents.harness.stats import (
         detectable_difference,
         holm_intervals,
         one_sided_power,
@@ -247,7 +247,7 @@ def main(argv=None) -> int:
                     help="the drop in success whose power (b) states (default: 0.2)")
     ap.add_argument("--out", default=None, help="Markdown to write (and .json beside it)")
     args = ap.parse_args(argv)
-    from biped_slope_env.benchmark.merge import read_episodes
+    from agents.harness.merge import read_episodes
 
     try:
         episodes = read_episodes(args.episodes)

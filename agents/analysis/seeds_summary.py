@@ -88,7 +88,7 @@ def main(argv=None) -> int:
     ap.add_argument("--suite", default=None, help="only this set's episodes (default: all)")
     ap.add_argument("--out", default=None, help="Markdown (and .json beside it) to write")
     args = ap.parse_args(argv)
-    from biped_slope_env.benchmark.merge import read_episodes
+    from agents.harness.merge import read_episodes
 
     try:
         episodes = read_episodes(args.episodes)

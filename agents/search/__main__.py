@@ -1,6 +1,6 @@
 import sys
 
+from agents.harness.workers import exit_on_interrupt
 from agents.search.cmaes import KEPT, main
-from biped_slope_env.workers import exit_on_interrupt
 
 sys.exit(exit_on_interrupt(main, "agents.search", KEPT))

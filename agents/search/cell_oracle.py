@@ -44,9 +44,9 @@ import time
 
 import numpy as np
 
+from agents.harness.workers import exit_on_interrupt, map_jobs, progress_bar
 from agents.search import cmaes
 from biped_slope_env.fileio import atomic_path, atomic_write_text
-from biped_slope_env.workers import exit_on_interrupt, map_jobs, progress_bar
 
 SELECT_GENERATION = 1_000_000  # the selection draws' stream: no search reaches this generation
 

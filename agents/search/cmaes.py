@@ -42,8 +42,8 @@ import time
 
 import numpy as np
 
+from agents.harness.workers import exit_on_interrupt, map_jobs
 from biped_slope_env.fileio import atomic_path, atomic_write_text
-from biped_slope_env.workers import exit_on_interrupt, map_jobs
 
 RETURN_SCALE = 1e-5  # return's weight in the fitness: ties in success only
 DRAW_BASE = 40_000  # the train-role streams of these searches: [DRAW_BASE, seed, generation]

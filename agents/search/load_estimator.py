@@ -20,8 +20,8 @@ import sys
 
 import numpy as np
 
+from agents.harness.workers import exit_on_interrupt, map_jobs
 from biped_slope_env.fileio import atomic_write_text
-from biped_slope_env.workers import exit_on_interrupt, map_jobs
 
 GENERATION = 30_000  # the train-role generations these draws take (apart from the searches')
 

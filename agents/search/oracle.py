@@ -46,8 +46,8 @@ import time
 
 import numpy as np
 
+from agents.harness.workers import exit_on_interrupt, process_pool
 from biped_slope_env.fileio import atomic_write_text
-from biped_slope_env.workers import exit_on_interrupt, process_pool
 
 SEARCH_SEED = 9_000  # the train-role generation base of the oracle's per-cell draws
 SINGLE = "single"  # the single constant's name in round 3 when no earlier round kept it
@@ -452,7 +452,7 @@ def widest(intervals: list[tuple]) -> tuple[float, float, float]:
 def compare(oracle: dict, episodes: list[dict]) -> dict:
     """The oracle against each evaluated policy on the same episodes (intervals widened
     over ``completions`` where the oracle's outcomes are known per cell only)."""
-    from biped_slope_env.benchmark.stats import paired_bootstrap_ci, stratified_bootstrap_ci
+    from agents.harness.stats import paired_bootstrap_ci, stratified_bootstrap_ci
 
     recs = oracle["records"]
     key = [(r["cell"], r["seed"]) for r in recs]
@@ -507,8 +507,8 @@ def compare_main(episodes_file: str, outdir: pathlib.Path) -> int:
 
 def headroom_markdown(result: dict) -> str:
     """Per cell: the oracle's pick, its successes on the suite and the single constant's."""
-    from biped_slope_env.benchmark.report import md_cell
-    from biped_slope_env.benchmark.stats import paired_bootstrap_ci
+    from agents.harness.report import md_cell
+    from agents.harness.stats import paired_bootstrap_ci
 
     recs = result["records"]
     single, cells = [r["single"] for r in recs], [r["cell"] for r in recs]

@@ -22,7 +22,7 @@ import time
 import gymnasium as gym
 import numpy as np
 
-from biped_slope_env.workers import START_METHOD
+from agents.harness.workers import START_METHOD
 
 from .config import ENV_ID, build
 
@@ -133,7 +133,7 @@ def make_vec_env(env_kwargs: dict, n_envs: int, seed: int, *, env_wrapper=(), su
                                "base_path": None if base_path is None else str(base_path),
                                "learning_wrapper": list(learning_wrapper)}}
     cls = SubprocVecEnv if n_envs > 1 else DummyVecEnv
-    # never fork a parent that runs torch's threads (biped_slope_env.workers)
+    # never fork a parent that runs torch's threads (agents.harness.workers)
     vec_kwargs = {"start_method": START_METHOD} if n_envs > 1 else None
     return sb3_make_vec_env(QUALIFIED_ID, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs,
                             vec_env_cls=cls, vec_env_kwargs=vec_kwargs, **wrap)

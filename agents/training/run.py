@@ -22,10 +22,10 @@ from dataclasses import dataclass, field
 import numpy as np
 import yaml
 
+from agents.harness.workers import interrupts_raise
 from agents.training.config import DEFAULT_CONFIG, load_config
 from agents.training.selection import load_skip, selection_suite
 from biped_slope_env.fileio import atomic_write_text
-from biped_slope_env.workers import interrupts_raise
 
 __all__ = ["TrainArgs", "Prepared", "prepare", "train", "print_config", "WarmStartError",
            "SELECTION_SUITES"]
@@ -253,6 +253,7 @@ def _train(args: TrainArgs, run: Prepared) -> int:
     from stable_baselines3.common.callbacks import CallbackList
     from stable_baselines3.common.vec_env import VecNormalize
 
+    from agents.harness.report import package_versions
     from agents.policies.algos import algo_class
     from agents.policies.sb3 import OFFSET_FILE
     from agents.training import callbacks as cbs
@@ -266,7 +267,6 @@ def _train(args: TrainArgs, run: Prepared) -> int:
         replay_buffer_path,
         restore_evaluations,
     )
-    from biped_slope_env.benchmark.report import package_versions
     from biped_slope_env.controller import compile_notice
 
     cfg, out, n_envs, total = run.cfg, run.out, run.n_envs, run.total

@@ -1,6 +1,6 @@
 """The results tables again, from stored episodes: several ``evaluate.py`` runs as one.
 
-    python -m biped_slope_env.benchmark.merge results/dev_change/episodes.json \\
+    python -m agents.harness.merge results/dev_change/episodes.json \\
         results/dev_contenders/episodes.json --first ppo:s2/best_model \\
         --out results/dev_shipped
 
@@ -91,7 +91,7 @@ def main(argv=None) -> int:
         return 2
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    argv_used = ["python -m biped_slope_env.benchmark.merge",
+    argv_used = ["python -m agents.harness.merge",
                  *(sys.argv[1:] if argv is None else argv)]
     for path in write_results(out, rows, episodes, argv_used, None):
         print(f"wrote {path}")

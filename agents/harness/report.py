@@ -30,7 +30,8 @@ import sys
 
 import numpy as np
 
-from ..fileio import atomic_write_text
+from biped_slope_env.fileio import atomic_write_text
+
 from .stats import (
     METRICS,
     holm,

@@ -11,11 +11,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .env import GAIN_NAMES  # noqa: E402
-from .fileio import save_figure  # noqa: E402
-from .params import DEFAULT_PARAMS  # noqa: E402
-from .plots import stick_diagram  # noqa: E402
-from .simulation import EpisodeLog  # noqa: E402
+from biped_slope_env.env import GAIN_NAMES  # noqa: E402
+from biped_slope_env.fileio import save_figure  # noqa: E402
+from biped_slope_env.params import DEFAULT_PARAMS  # noqa: E402
+from biped_slope_env.plots import stick_diagram  # noqa: E402
+from biped_slope_env.simulation import EpisodeLog  # noqa: E402
 
 __all__ = ["write_all", "comparison_chart", "ground_text"]
 
@@ -97,7 +97,7 @@ def ground_text(segments) -> str:
 
 
 def write_all(rows: list[dict], recorded: dict, sets: dict, out: pathlib.Path) -> list:
-    from .terrain import Terrain
+    from biped_slope_env.terrain import Terrain
 
     out = pathlib.Path(out)
     paths = [_save(comparison_chart(rows), out / "comparison.png")]
