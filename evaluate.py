@@ -18,7 +18,7 @@ nuisances (slope start +-2 cm, angle +-0.5 deg, friction 0.8-1.2; --exact walks 
 given), a custom ground "x_start:angle_deg,...", or a fixed stratified suite (val, val_changing,
 dev, heldout: defined by their own seeds; --episodes, --seed, --exact and --steps do not apply
 to them; heldout walks every episode as its nuisance variants, scored together, and only
-with --final, once per policy: the held-out ledger, docs/data/heldout_walks.json, records each
+with --final, once per policy: the held-out ledger, ledger/heldout_walks.json, records each
 walk and refuses a policy that has one).
 --condition NAME=VALUE fixes a task condition for every episode. docs/benchmark.md describes
 the suites and the statistics.

@@ -64,7 +64,7 @@ __all__ = ["EvaluateArgs", "evaluate", "build_sets", "parse_conditions", "fixed_
 
 DEFAULT_STEPS = 10  # the env's course_steps
 # every policy's walk of heldout (agents.harness.ledger)
-LEDGER = pathlib.Path(__file__).resolve().parents[1] / "docs" / "data" / "heldout_walks.json"
+LEDGER = pathlib.Path(__file__).resolve().parents[1] / "ledger" / "heldout_walks.json"
 
 @dataclass
 class EvaluateArgs:

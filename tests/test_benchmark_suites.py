@@ -355,7 +355,7 @@ def test_the_kept_heldout_outcomes_are_the_ledgers_walks():
     from agents.harness.ledger import outcomes_path, read_ledger
     from biped_slope_env.benchmark.stratified import heldout_suite
 
-    ledger = "docs/data/heldout_walks.json"
+    ledger = "ledger/heldout_walks.json"
     walks = [w for w in read_ledger(ledger) if w["status"] == "complete"]
     rows = json.loads(outcomes_path(ledger).read_text())
     assert [w["policy"] for w in walks] == list(dict.fromkeys(r["policy"] for r in rows))

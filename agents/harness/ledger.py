@@ -12,7 +12,7 @@ not block the walk being finished). An entry still started, with no end, is a wa
 where no handler ran (the machine shut down, ``SIGKILL``): the ledger shows that it began.
 
 A complete walk's outcomes are kept beside the ledger (``outcomes_path``,
-``docs/data/heldout_outcomes.json``): one compact row per walk (``OUTCOME_KEYS``: policy, suite,
+``ledger/heldout_outcomes.json``): one compact row per walk (``OUTCOME_KEYS``: policy, suite,
 cell, seed, the variants' group, success, steps), which ``agents.analysis.goals`` and the
 seeds' summary read, so that the one walk a policy gets is in the tree and not only in an
 output folder.
