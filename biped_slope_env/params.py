@@ -1,4 +1,8 @@
-"""One source of truth for every number the robot, the gait and the controller use.
+"""Every number a user varies: the robot, the gait, the gains and the simulation's tick.
+
+The controller's own rule thresholds, the MuJoCo model's geometry, the fall definition and the
+terrain family's limits are module constants beside what they define; ``docs/controller.md``
+("Where the numbers live") lists each, and why it lives there.
 
 Units are in the field names: ``_m`` metres, ``_kg`` kilograms, ``_s`` seconds, ``_rad``
 radians, ``_deg`` degrees, ``_nm`` newton-metres, ``_kgm2`` kg·m², ``_rad_s`` rad/s.

@@ -35,3 +35,33 @@ def test_params_are_frozen_and_cross_checked():
     with pytest.raises(ValueError, match="hip_height_m"):
         Params(gait=GaitParams(hip_height_m=0.5))
     assert DEFAULT_PARAMS.with_gains(k4=1.0).gains.k4 == 1.0
+
+
+def test_every_module_constant_outside_params_is_listed_where_the_docs_say_it_lives():
+    """``docs/controller.md`` ("Where the numbers live") names every numeric module constant
+    of the controller, plant, simulation, terrain and conditions modules, in its module's row."""
+    import ast
+    import pathlib
+    import re
+
+    root = pathlib.Path(__file__).resolve().parents[1]
+    page = (root / "docs" / "controller.md").read_text().split("## Where the numbers live")[1]
+    rows = {m.group(1): set(re.findall(r"`([A-Z][A-Z0-9_]+)`", m.group(2)))
+            for m in re.finditer(r"^\| `([\w/]+\.py)` \| (.*?) \|", page, re.M)}
+
+    def numeric(node) -> bool:
+        return (isinstance(node, ast.Constant) and isinstance(node.value, (int, float))
+                and not isinstance(node.value, bool)) or (
+            isinstance(node, (ast.BinOp, ast.UnaryOp, ast.Call, ast.Tuple))
+            and all(numeric(n) or isinstance(n, (ast.Attribute, ast.Name, ast.operator,
+                                                 ast.unaryop, ast.Load))
+                    for n in ast.iter_child_nodes(node))
+            and any(isinstance(n, ast.Constant) for n in ast.walk(node)))
+
+    for module in ("controller/gait.py", "controller/nullspace.py",
+                   "controller/inclinometer.py", "plant.py", "simulation.py", "terrain.py"):
+        tree = ast.parse((root / "biped_slope_env" / module).read_text())
+        found = {t.id for node in tree.body if isinstance(node, ast.Assign) and numeric(node.value)
+                 for t in node.targets if isinstance(t, ast.Name) and t.id.isupper()}
+        found -= {"SETTLE", "SWING", "ARC", "DOUBLE"}  # the phases' codes, not quantities
+        assert found == rows[module], module
