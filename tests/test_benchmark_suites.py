@@ -293,7 +293,7 @@ def test_training_can_draw_the_fast_gaits_more_often_without_changing_the_defaul
     one-line error."""
     import collections
 
-    from biped_slope_env.benchmark.stratified import T_BANDS_S, _draw, cells, draw_episode
+    from biped_slope_env.benchmark.stratified import T_BANDS_S, cells, draw_cell, draw_episode
 
     rng, n = np.random.default_rng(3), 4000
     bands = collections.Counter(draw_episode(rng, 0.0, 0.0, (0.5, 0.35, 0.15)).cell.split("|")[1]
@@ -307,7 +307,7 @@ def test_training_can_draw_the_fast_gaits_more_often_without_changing_the_defaul
     grid = [c for c in cells() if "|" in c]
     for _ in range(5):
         ref.random()  # the change-course coin
-        assert draw_episode(rng, 0.0) == _draw(grid[int(ref.integers(len(grid)))], ref)
+        assert draw_episode(rng, 0.0) == draw_cell(grid[int(ref.integers(len(grid)))], ref)
     for bad in ((1, 1), (1, -1, 1), (0, 0, 0), (1, float("nan"), 1)):
         with pytest.raises(ValueError, match="t_band_weights"):
             draw_episode(np.random.default_rng(0), 0.0, 0.0, bad)

@@ -118,13 +118,13 @@ def generation_draw(seed: int, generation: int, n: int, cell: str | None = None)
     """The fresh train-role episodes of one generation: drawn as the learners draw theirs, or,
     for ``cell``, that cell's episodes (the changing courses of the second design), from a
     stream of the cell's own."""
-    from biped_slope_env.benchmark.stratified import CHANGE_MIX, _draw, cells, draw_episode
+    from biped_slope_env.benchmark.stratified import CHANGE_MIX, cells, draw_cell, draw_episode
 
     if cell is None:
         rng = np.random.default_rng([DRAW_BASE, seed, generation])
         return [draw_episode(rng, *CHANGE_MIX, design=2) for _ in range(n)]
     rng = np.random.default_rng([DRAW_BASE, seed, generation, 1 + cells().index(cell)])
-    return [_draw(cell, rng, design=2) for _ in range(n)]
+    return [draw_cell(cell, rng, design=2) for _ in range(n)]
 
 
 class Search:

@@ -94,11 +94,11 @@ def pool_members(files: list[str], progress: list[str],
 
 def cell_draws(cell: str, n: int, round_: int) -> list:
     """``n`` fresh train-role episodes of one cell, for one search round."""
-    from biped_slope_env.benchmark.stratified import ROLE_SEEDS, _draw, cells
+    from biped_slope_env.benchmark.stratified import ROLE_SEEDS, cells, draw_cell
 
     rng = np.random.default_rng([ROLE_SEEDS["train"], SEARCH_SEED + cells().index(cell),
                                  round_])
-    return [_draw(cell, rng) for _ in range(n)]
+    return [draw_cell(cell, rng) for _ in range(n)]
 
 
 def perturbations(winner: list[float], cell_index: int, n: int, sigma: float) -> list[list]:

@@ -41,7 +41,7 @@ from .spec import EpisodeSpec, variants
 __all__ = ["FAMILIES", "T_BANDS_S", "PAYLOAD_BANDS_KG", "FRICTION", "ROLE_SEEDS", "COURSE_STEPS",
            "CHANGE", "PATCH", "PATCH_FRICTION", "CHANGE_MIX", "DESIGNS", "cells",
            "stratified_suite", "cell_of", "draw_episode", "band_weights", "HELDOUT", "SATURATED",
-           "heldout_suite"]
+           "heldout_suite", "draw_cell"]
 
 FAMILIES = ("flat", "up", "down", "ridge", "valley", "multi", "steep")
 T_BANDS_S = {"T1.0-1.6": (1.0, 1.6), "T1.6-2.3": (1.6, 2.3), "T2.3-3.0": (2.3, 3.0)}
@@ -156,9 +156,9 @@ def stratified_suite(role: str, per_cell: int | None = None, change: int | None 
     rng = np.random.default_rng([ROLE_SEEDS[role], generation])
     rng_patch = np.random.default_rng([ROLE_SEEDS[role], generation, 1])
     grid = [c for c in cells() if c not in (CHANGE, PATCH)]
-    return [_draw(c, rng) for c in grid for _ in range(n_cell)] + \
-        [_draw(CHANGE, rng) for _ in range(n_change)] + \
-        [_draw(PATCH, rng_patch) for _ in range(n_patch)]
+    return [draw_cell(c, rng) for c in grid for _ in range(n_cell)] + \
+        [draw_cell(CHANGE, rng) for _ in range(n_change)] + \
+        [draw_cell(PATCH, rng_patch) for _ in range(n_patch)]
 
 
 def heldout_suite(seed: int = ROLE_SEEDS["heldout"]) -> list[EpisodeSpec]:
@@ -172,10 +172,10 @@ def heldout_suite(seed: int = ROLE_SEEDS["heldout"]) -> list[EpisodeSpec]:
     rng = np.random.default_rng([seed, 0])
     rng_variants = np.random.default_rng([seed, 2])
     grid = [c for c in cells() if c not in (CHANGE, PATCH)]
-    base = [_draw(c, rng) for c in grid
+    base = [draw_cell(c, rng) for c in grid
             for _ in range(h["per_saturated_cell"] if c in SATURATED else h["per_cell"])]
-    base += [_draw(CHANGE, rng, h["design"]) for _ in range(h["change"])]
-    base += [_draw(PATCH, rng, h["design"]) for _ in range(h["patch"])]
+    base += [draw_cell(CHANGE, rng, h["design"]) for _ in range(h["change"])]
+    base += [draw_cell(PATCH, rng, h["design"]) for _ in range(h["patch"])]
     return [v for spec in base for v in variants(spec, h["variants"], rng_variants)]
 
 
@@ -195,16 +195,16 @@ def draw_episode(rng: np.random.Generator, change_fraction: float = 0.125,
     if design not in DESIGNS:
         raise ValueError(f"design = {design!r}: one of {DESIGNS}")
     if patch_fraction > 0 and rng.random() < patch_fraction:
-        return _draw(PATCH, rng, design)
+        return draw_cell(PATCH, rng, design)
     if rng.random() < change_fraction:
-        return _draw(CHANGE, rng, design)
+        return draw_cell(CHANGE, rng, design)
     grid = [c for c in cells() if c not in (CHANGE, PATCH)]
     if t_band_weights is None:
-        return _draw(grid[int(rng.integers(len(grid)))], rng)
+        return draw_cell(grid[int(rng.integers(len(grid)))], rng)
     w = band_weights(t_band_weights)
     band = list(T_BANDS_S)[int(rng.choice(len(w), p=w))]
     in_band = [c for c in grid if c.split("|")[1] == band]
-    return _draw(in_band[int(rng.integers(len(in_band)))], rng)
+    return draw_cell(in_band[int(rng.integers(len(in_band)))], rng)
 
 
 def band_weights(weights) -> np.ndarray:
@@ -227,7 +227,9 @@ def _change_terrain_2(rng: np.random.Generator) -> Terrain:
                     (round(x + up + top + down, 4), 0.0)])
 
 
-def _draw(cell: str, rng: np.random.Generator, design: int = 1) -> EpisodeSpec:
+def draw_cell(cell: str, rng: np.random.Generator, design: int = 1) -> EpisodeSpec:
+    """One episode of ``cell`` (a grid cell, ``CHANGE`` or ``PATCH``; ``design`` for the
+    changing courses), drawn from ``rng``."""
     if cell == CHANGE and design == 2:
         cond = _conditions(rng, (1.0, 3.0), (0.0, 1.0))
         cond |= {"payload_add_kg": _u(rng, 2.5, 5.0),
