@@ -16,10 +16,10 @@ Ground (--slope-set and --terrain, repeatable; default: paper): the named sets (
 uphill, downhill, mixed, steep, test, train, hard), whose episodes each draw their own
 nuisances (slope start +-2 cm, angle +-0.5 deg, friction 0.8-1.2; --exact walks the grounds as
 given), a custom ground "x_start:angle_deg,...", or a fixed stratified suite (val, val_changing,
-dev, heldout: defined by their own seeds; --episodes, --seed, --exact and --steps do not apply
-to them; heldout walks every episode as its nuisance variants, scored together, and only
-with --final, once per policy: the held-out ledger, ledger/heldout_walks.json, records each
-walk and refuses a policy that has one).
+dev, dev2, final: defined by their own seeds; --episodes, --seed, --exact and --steps do not
+apply to them; dev2 and final walk every episode as its nuisance variants, scored together;
+final, the held-out test suite, is walked only with --final, once per policy: the held-out
+ledger, ledger/heldout_walks.json, records each walk and refuses a policy that has one).
 --condition NAME=VALUE fixes a task condition for every episode. docs/benchmark.md describes
 the suites and the statistics.
 
@@ -39,6 +39,7 @@ import argparse
 import sys
 
 from agents.evaluation import DEFAULT_STEPS, LEDGER, EvaluateArgs, evaluate
+from biped_slope_env.benchmark.suites import HELD_OUT
 from biped_slope_env.env import CONDITIONS
 
 
@@ -85,16 +86,18 @@ def parse_args(argv=None):
                          "(the same command otherwise: other policies, episodes or model files "
                          "are refused)")
     ap.add_argument("--final", action="store_true",
-                    help="the policies are final: needed to walk heldout, which is walked once "
-                         "per shipped policy (recorded in manifest.json and the ledger)")
+                    help="the policies are final: needed to walk final, the held-out suite, "
+                         "which is walked once per shipped policy (recorded in manifest.json "
+                         "and the ledger)")
     ap.add_argument("--ledger", default=str(LEDGER), metavar="PATH",
-                    help="the held-out ledger: every policy's walk of heldout, by a fingerprint "
+                    help="the held-out ledger: every policy's walk of final, by a fingerprint "
                          "of its files; a policy with a complete walk there is refused "
                          "(default: %(default)s)")
     args = ap.parse_args(argv)
-    if "heldout" in (args.slope_set or []) and not args.final:
-        ap.error("heldout is walked once, by final policies: pass --final (develop on val or "
-                 "dev)")
+    held = [n for n in args.slope_set or [] if n in HELD_OUT]
+    if held and not args.final:
+        ap.error(f"{held[0]} is walked once, by final policies: pass --final (develop on val, "
+                 "dev or dev2)")
     if args.episodes is not None and args.episodes < 1:
         ap.error("--episodes must be >= 1")
     if not 1 <= args.steps <= 100:

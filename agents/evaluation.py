@@ -4,7 +4,7 @@ and the files).
 
 ``evaluate(EvaluateArgs(...))`` checks every policy and set before any episode runs, walks the
 episodes here, on a pool (``--workers``) or on a Ray cluster (``--address``), keeps an
-interrupted walk's episodes for ``resume``, enters a ``heldout`` walk in the ledger before its
+interrupted walk's episodes for ``resume``, enters a held-out walk in the ledger before its
 first episode and ends its entry when it ends, and writes the results, tables and plots.
 """
 
@@ -49,6 +49,7 @@ from agents.policies import (
 )
 from biped_slope_env.benchmark import EpisodeSpec, perturbed, suite
 from biped_slope_env.benchmark.suites import (
+    HELD_OUT,
     STRATIFIED,
     course_reach_m,
     unreached_segments,
@@ -63,7 +64,7 @@ __all__ = ["EvaluateArgs", "evaluate", "build_sets", "parse_conditions", "fixed_
            "course_warnings", "DEFAULT_STEPS", "LEDGER"]
 
 DEFAULT_STEPS = 10  # the env's course_steps
-# every policy's walk of heldout (agents.harness.ledger)
+# every policy's walk of a held-out suite (agents.harness.ledger)
 LEDGER = pathlib.Path(__file__).resolve().parents[1] / "ledger" / "heldout_walks.json"
 
 @dataclass
@@ -97,7 +98,7 @@ class EvaluateArgs:
     no_plots: bool = False
     """Skip the PNG plots."""
     final: bool = False
-    """The policies are final (needed to walk heldout)."""
+    """The policies are final (needed to walk a held-out suite, ``suites.HELD_OUT``)."""
     ledger: str = str(LEDGER)
     """The held-out ledger."""
     resume: bool = False
@@ -187,9 +188,14 @@ def check_rendering() -> None:
 def evaluate(args: EvaluateArgs) -> int:
     """Walk every policy over every set, paired, and write the results to ``args.out``: 0, 2
     (a one-line error before any episode), or 130 (interrupted: the finished episodes kept)."""
-    if "heldout" in (args.slope_set or []) and not args.final:
-        print("error: heldout is walked once, by final policies: pass final=True (--final); "
-              "develop on val or dev", file=sys.stderr)
+    held = [n for n in args.slope_set or [] if n in HELD_OUT]
+    if held and not args.final:
+        print(f"error: {held[0]} is walked once, by final policies: pass final=True "
+              "(--final); develop on val, dev or dev2", file=sys.stderr)
+        return 2
+    if len(held) > 1:
+        print(f"error: {' and '.join(held)} are held-out suites: walk one per run",
+              file=sys.stderr)
         return 2
     from rich.console import Console
     from rich.markup import escape
@@ -206,13 +212,14 @@ def evaluate(args: EvaluateArgs) -> int:
                 raise ValueError(f"--policy {specs[names.index(name)]} and {specs[i]} are both "
                                  f"named {name}: walk them in separate runs, or rename a folder")
         sets = build_sets(args)
-        heldout = []  # (spec, name, fingerprint) of each policy, when heldout is walked
-        if "heldout" in dict(sets):
+        heldout = []  # (spec, name, fingerprint) of each policy, when a held-out suite is walked
+        suite_held = held[0] if held else None
+        if held:
             heldout = [(spec, name, policy_fingerprint(spec))
                        for spec, name in zip(specs, names, strict=True)]
-        check_ledger(args.ledger, heldout)
+        check_ledger(args.ledger, heldout, suite_held)
         if heldout:
-            check_outcomes(args.ledger, [name for _, name, _ in heldout])
+            check_outcomes(args.ledger, [name for _, name, _ in heldout], suite_held)
         if args.video:
             check_rendering()
     except (PolicyError, ValueError, RuntimeError) as e:
@@ -254,8 +261,8 @@ def evaluate(args: EvaluateArgs) -> int:
               "to run", file=sys.stderr)
     commit, started = git_commit(), None  # the code that walks, named before it walks
     if heldout:
-        started = start_walks(args.ledger, _walks(heldout, [], resumed_from), commit=commit,
-                              out=str(out))
+        started = start_walks(args.ledger, _walks(heldout, [], suite_held, resumed_from),
+                              commit=commit, out=str(out))
     todo = [i for i in range(len(work)) if i not in done]
     with progress_bar(len(work), "episodes") as bar, interrupts_raise():
         bar.update(len(done))
@@ -271,7 +278,7 @@ def evaluate(args: EvaluateArgs) -> int:
                   file=sys.stderr)
             if heldout:
                 record_walks(args.ledger, _walks(heldout, [(jobs[i], rec) for i, rec in
-                                                           done.items()], resumed_from),
+                                                           done.items()], suite_held, resumed_from),
                              commit=commit, out=str(out), status="interrupted", started=started)
             return 130
     records = [done[i] for i in range(len(work))]
@@ -304,35 +311,35 @@ def evaluate(args: EvaluateArgs) -> int:
                             cluster=cluster) + written
     if heldout:
         record_walks(args.ledger, _walks(heldout, list(zip(jobs, records, strict=True)),
-                                         resumed_from),
+                                         suite_held, resumed_from),
                      commit=commit, out=str(out), status="complete", started=started)
-        written += [pathlib.Path(args.ledger), keep_outcomes(args.ledger, per_episode)]
+        written += [pathlib.Path(args.ledger), keep_outcomes(args.ledger, per_episode, suite_held)]
     (out / PARTIAL_NAME).unlink(missing_ok=True)  # the walk is whole: nothing left to resume
     console.print("wrote " + ", ".join(escape(str(p)) for p in written))
     return 0
 
 
-def check_ledger(ledger: str, heldout: list[tuple[str, str, str]]) -> None:
+def check_ledger(ledger: str, heldout: list[tuple[str, str, str]], suite: str | None) -> None:
     """Refuse, in one line, a policy of ``heldout`` ((spec, name, fingerprint) each) whose
-    fingerprint has a complete walk of heldout in the ledger."""
+    fingerprint has a complete walk of the held-out ``suite`` in the ledger."""
     walks = read_ledger(ledger) if heldout else []
     for spec, name, fingerprint in heldout:
-        walk = earlier_walk(walks, fingerprint)
+        walk = earlier_walk(walks, fingerprint, suite)
         if walk is not None:
-            raise ValueError(f"--policy {spec} ({name}) walked heldout on {walk['date']} at "
+            raise ValueError(f"--policy {spec} ({name}) walked {suite} on {walk['date']} at "
                              f"commit {walk['commit']} as {walk['policy']} (results in "
-                             f"{walk['out']}, recorded in {ledger}): heldout is walked once "
+                             f"{walk['out']}, recorded in {ledger}): {suite} is walked once "
                              "per policy")
 
 
-def _walks(heldout, done, resumed_from: str | None = None) -> list[dict]:
-    """The ledger's entries of a walk: per policy its heldout episodes run and walked, from
-    ``done``, a list of ((spec, set, index, episode), record); a resumed walk names the date of
-    the interrupted one it continues."""
+def _walks(heldout, done, suite: str | None, resumed_from: str | None = None) -> list[dict]:
+    """The ledger's entries of a walk: per policy its episodes of the held-out ``suite`` run
+    and walked, from ``done``, a list of ((spec, set, index, episode), record); a resumed walk
+    names the date of the interrupted one it continues."""
     out = []
     for spec, name, fingerprint in heldout:
-        recs = [rec for (p, s, _, _), rec in done if p == spec and s == "heldout"]
-        out.append({"policy": name, "spec": spec, "fingerprint": fingerprint,
+        recs = [rec for (p, s, _, _), rec in done if p == spec and s == suite]
+        out.append({"policy": name, "spec": spec, "fingerprint": fingerprint, "suite": suite,
                     "episodes": len(recs), "successes": int(sum(r["success"] for r in recs)),
                     **({"resumed_from": resumed_from} if resumed_from else {})})
     return out

@@ -52,10 +52,11 @@ def test_selection_on_val_and_val_changing_walks_a_spread_subset_of_each():
 
 
 @pytest.mark.parametrize("role, other", [("val", "dev"), ("val_changing", "dev"),
-                                         ("val", "heldout"), ("val_changing", "heldout"),
-                                         ("dev", "heldout")])
+                                         ("val", "dev2"), ("val_changing", "dev2"),
+                                         ("dev", "dev2"), ("val", "final"), ("dev", "final"),
+                                         ("dev2", "final")])
 def test_the_fixed_suites_share_no_episode(role, other):
-    val, heldout = stratified_suite(role), stratified_suite(other)
+    val, heldout = suite(role, 1), suite(other, 1)
     assert len(heldout) >= 200
     assert not {_key(s) for s in val} & {_key(s) for s in heldout}
     assert not {s.seed for s in val} & {s.seed for s in heldout}
@@ -99,7 +100,7 @@ def test_every_cell_is_covered_by_distinct_draws_within_its_bands(role, per_cell
             assert angles == []
 
 
-def test_heldout_resolves_where_policies_differ_and_scores_each_episode_over_its_variants():
+def test_the_heldout_design_resolves_where_policies_differ_scoring_episodes_over_variants():
     """20 episodes in every cell some policy fails, 4 where every policy walked every dev
     episode, 150 change and 150 patch courses of the second design; each episode walked as
     HELDOUT["variants"] variants that share everything but their nuisances (friction drawn
@@ -107,7 +108,7 @@ def test_heldout_resolves_where_policies_differ_and_scores_each_episode_over_its
     from biped_slope_env.benchmark.spec import PERTURBATION
     from biped_slope_env.benchmark.stratified import HELDOUT, SATURATED, heldout_suite
 
-    specs = stratified_suite("heldout")
+    specs = stratified_suite("dev2")
     k = HELDOUT["variants"]
     assert k >= 2 and len({s.seed for s in specs}) == len(specs)
     groups: dict[str, list] = {}
@@ -139,8 +140,8 @@ def test_heldout_resolves_where_policies_differ_and_scores_each_episode_over_its
             assert 2 <= first.conditions["payload_add_step"] <= 6
     twin = heldout_suite(seed=59_000)  # the same design from other seeds: to time it on
     assert len(twin) == len(specs) and not {s.seed for s in twin} & {s.seed for s in specs}
-    with pytest.raises(ValueError, match="heldout.*fixed"):
-        stratified_suite("heldout", per_cell=2)
+    with pytest.raises(ValueError, match="dev2.*fixed"):
+        stratified_suite("dev2", per_cell=2)
 
 
 def test_an_episode_record_names_its_variant_group():
@@ -282,7 +283,7 @@ def test_training_draws_every_kind_of_cell_but_never_an_episode_of_a_fixed_suite
     assert seen == {*FAMILIES, CHANGE}  # no patch course unless asked for
     fixed = {(s.terrain.segments, s.conditions["step_period_s"], s.conditions["payload_kg"])
              for s in stratified_suite("val") + stratified_suite("val_changing")
-             + stratified_suite("dev") + stratified_suite("heldout")}
+             + stratified_suite("dev") + stratified_suite("dev2") + suite("final", 1)}
     assert not drawn & fixed
     env.close()
 
@@ -364,3 +365,25 @@ def test_the_kept_heldout_outcomes_are_the_ledgers_walks():
         mine = [r for r in rows if r["policy"] == w["policy"]]
         assert sorted((r["seed"], r["group"]) for r in mine) == suite
         assert (len(mine), sum(r["success"] for r in mine)) == (w["episodes"], w["successes"])
+
+
+def test_the_final_suites_out_of_distribution_part_is_beyond_every_training_draw():
+    """Every episode of the part beyond the training ranges, every nuisance variant included,
+    lies beyond them (``final.beyond_training``), and no training draw does: the stratified
+    train role's generations and the learners' draws with every option the shipped configs
+    use (changing courses of either design, patches, band weights)."""
+    import numpy as np
+
+    from biped_slope_env.benchmark.final import OOD, OOD_KINDS, beyond_training, ood_suite
+    from biped_slope_env.benchmark.stratified import T_BANDS_S, draw_episode, stratified_suite
+
+    ood = ood_suite()
+    assert len(ood) == len(OOD_KINDS) * len(T_BANDS_S) * OOD["per_cell"] * OOD["variants"]
+    assert all(beyond_training(s) for s in ood)
+    training = [s for g in range(40) for s in stratified_suite("train", generation=g)]
+    rng = np.random.default_rng(0)
+    for options in ({}, {"change_fraction": 0.4, "patch_fraction": 0.15},
+                    {"change_fraction": 0.25, "patch_fraction": 0.15, "design": 2},
+                    {"t_band_weights": (3.0, 1.0, 1.0)}):
+        training += [draw_episode(rng, **options) for _ in range(3000)]
+    assert [s for s in training if beyond_training(s)] == []

@@ -35,7 +35,7 @@ def _tiny_config(path: pathlib.Path) -> pathlib.Path:
 @pytest.mark.parametrize("extra, words", [
     (["--config", "agents/nope.yml"], "no such config file"),
     (["--eval-set", "valx"], "model selection walks val or val_changing"),
-    (["--eval-set", "heldout"], "never walked in training"),
+    (["--eval-set", "final"], "never walked in training"),
     (["--eval-set", "val", "--eval-set", "train"], "model selection walks"),
     (["--eval-set", "val", "--eval-set", "val"], "name a suite twice"),
     (["--action-offset", "models/nope.json"], "no such gains file"),
@@ -278,32 +278,32 @@ def test_options_a_fixed_suite_ignores_are_named_and_ignored():
     assert evaluation.fixed_suite_warnings(evaluate.parse_args(["--slope-set", "val"])) == []
 
 
-def test_heldout_is_walked_only_by_final_policies(tmp_path, capsys):
+def test_the_final_suite_is_walked_only_by_final_policies(tmp_path, capsys):
     with pytest.raises(SystemExit) as e:
-        evaluate.parse_args(["--slope-set", "heldout", "--out", str(tmp_path / "r")])
+        evaluate.parse_args(["--slope-set", "final", "--out", str(tmp_path / "r")])
     assert e.value.code == 2
-    assert "heldout is walked once, by final policies: pass --final" in capsys.readouterr().err
+    assert "final is walked once, by final policies: pass --final" in capsys.readouterr().err
     assert not (tmp_path / "r").exists()
-    assert evaluate.parse_args(["--slope-set", "heldout", "--final"]).final
+    assert evaluate.parse_args(["--slope-set", "final", "--final"]).final
 
 
-def test_each_policy_walks_heldout_once_by_the_fingerprint_of_its_files(tmp_path, monkeypatch,
-                                                                         capsys):
+def test_each_policy_walks_the_final_suite_once_by_the_fingerprint_of_its_files(
+        tmp_path, monkeypatch, capsys):
     """A complete walk goes into the ledger; the same policy again, even as a copy under
     another name, is refused in one line before any episode runs; a changed one is another
-    policy. The twin of heldout (the same design from other seeds) stands in for it here, so
+    policy. A twin of the held-out design (other seeds) stands in for the suite here, so
     that no test walks the suite itself."""
     from agents.policies import load_policy
     from biped_slope_env.benchmark.stratified import heldout_suite
 
     twin = heldout_suite(seed=59_000)[:2]  # one episode as its two nuisance variants
     real_suite = evaluation.suite
-    monkeypatch.setattr(evaluation, "suite", lambda name, *a, **k: twin if name == "heldout"
+    monkeypatch.setattr(evaluation, "suite", lambda name, *a, **k: twin if name == "final"
                         else real_suite(name, *a, **k))
     gains = tmp_path / "a.json"
     gains.write_text(json.dumps({"action": [0.1, 0, 0, 0, 0, 0]}))
     ledger = tmp_path / "ledger.json"
-    common = ["--slope-set", "heldout", "--final", "--no-plots", "--ledger", str(ledger)]
+    common = ["--slope-set", "final", "--final", "--no-plots", "--ledger", str(ledger)]
     assert evaluate.main(["--policy", f"constant:{gains}", "--out", str(tmp_path / "r1"),
                           *common]) == 0
     (walk,) = json.loads(ledger.read_text())
@@ -320,7 +320,7 @@ def test_each_policy_walks_heldout_once_by_the_fingerprint_of_its_files(tmp_path
     assert evaluate.main(["--policy", "baseline", "--policy", f"constant:{copy}",
                           "--out", str(tmp_path / "r2"), *common]) == 2
     err = capsys.readouterr().err.strip()
-    assert err.startswith(f"error: --policy constant:{copy} (constant:b.json) walked heldout on")
+    assert err.startswith(f"error: --policy constant:{copy} (constant:b.json) walked final on")
     assert "as constant:a.json" in err and "\n" not in err
     assert not (tmp_path / "r2").exists() and len(json.loads(ledger.read_text())) == 1
 
@@ -342,7 +342,7 @@ def test_each_policy_walks_heldout_once_by_the_fingerprint_of_its_files(tmp_path
     assert not (tmp_path / "r4").exists()
 
 
-def test_a_heldout_walk_is_in_the_ledger_from_its_first_episode(tmp_path, monkeypatch):
+def test_a_final_walk_is_in_the_ledger_from_its_first_episode(tmp_path, monkeypatch):
     """While it runs, a walk is entered as started, with the commit that runs it; a walk cut
     off where no handler runs (here an error out of the workers, as a killed machine would
     leave it) stays on record as started and does not block walking the policy; a finished
@@ -351,13 +351,13 @@ def test_a_heldout_walk_is_in_the_ledger_from_its_first_episode(tmp_path, monkey
 
     twin = heldout_suite(seed=59_000)[:2]
     real_suite, real_map = evaluation.suite, evaluation.map_jobs
-    monkeypatch.setattr(evaluation, "suite", lambda name, *a, **k: twin if name == "heldout"
+    monkeypatch.setattr(evaluation, "suite", lambda name, *a, **k: twin if name == "final"
                         else real_suite(name, *a, **k))
     monkeypatch.setattr(evaluation, "git_commit", lambda: "abc123")
     gains = tmp_path / "a.json"
     gains.write_text(json.dumps({"action": [0.1, 0, 0, 0, 0, 0]}))
     ledger = tmp_path / "ledger.json"
-    args = ["--policy", f"constant:{gains}", "--slope-set", "heldout", "--final", "--no-plots",
+    args = ["--policy", f"constant:{gains}", "--slope-set", "final", "--final", "--no-plots",
             "--ledger", str(ledger)]
     seen = []
 
@@ -449,10 +449,10 @@ def test_a_resumed_final_walk_is_recorded_as_resumed(tmp_path, monkeypatch, caps
 
     twin = heldout_suite(seed=59_000)[:4]  # the twin of heldout stands in for it
     real_suite = evaluation.suite
-    monkeypatch.setattr(evaluation, "suite", lambda name, *a, **k: twin if name == "heldout"
+    monkeypatch.setattr(evaluation, "suite", lambda name, *a, **k: twin if name == "final"
                         else real_suite(name, *a, **k))
     ledger = tmp_path / "ledger.json"
-    args = ["--policy", "baseline", "--slope-set", "heldout", "--final", "--no-plots",
+    args = ["--policy", "baseline", "--slope-set", "final", "--final", "--no-plots",
             "--ledger", str(ledger), "--out", str(tmp_path / "r")]
     restore = _interrupt_after(monkeypatch, 3)
     assert evaluate.main(args) == 130

@@ -104,17 +104,19 @@ def test_the_cell_oracle_searches_each_cell_on_its_own_fresh_draws_and_resumes(
         (job[1][0] > 0.2, 0.0) for job in jobs])
     suite = stratified.heldout_suite(seed=59_000)
     twin = [s for c in ("change", "patch") for s in [s for s in suite if s.cell == c][:6]]
-    monkeypatch.setattr(stratified, "stratified_suite", lambda suite: twin)
-    walk = ["--out", str(out), "--walk", "heldout", "--single", str(gains), "--workers", "1"]
+    from biped_slope_env.benchmark import suites
+
+    monkeypatch.setattr(suites, "suite", lambda name, *a, **k: twin)
+    walk = ["--out", str(out), "--walk", "final", "--single", str(gains), "--workers", "1"]
     assert cell_oracle.main([*walk, "--cells", "change"]) == 0
-    result = json.loads((out / "oracle_heldout.json").read_text())
+    result = json.loads((out / "oracle_final.json").read_text())
     assert {r["cell"] for r in result["records"]} == {"change"}
     assert result["cells_not_walked"] == ["patch"]  # not asked for yet
-    with pytest.raises(SystemExit, match="walked already"):  # heldout is walked once
+    with pytest.raises(SystemExit, match="walked already"):  # final is walked once
         cell_oracle.main([*walk, "--cells", "change"])
     assert cell_oracle.main(walk) == 0  # the rest: patch alone, merged
-    result = json.loads((out / "oracle_heldout.json").read_text())
-    assert result["suite"] == "heldout" and len(result["records"]) == 12
+    result = json.loads((out / "oracle_final.json").read_text())
+    assert result["suite"] == "final" and len(result["records"]) == 12
     assert result["cells_not_walked"] == [] and len(result["commands"]) == 2
     assert all(r["group"] for r in result["records"])
     assert all(r["oracle"] == (r["cell"] == "change") and not r["single"]

@@ -1,8 +1,8 @@
 """The goals a learned policy must meet on a stratified suite, its contenders corrected together.
 
-    python -m agents.analysis.goals results/heldout/episodes.json [more episodes.json ...] \\
+    python -m agents.analysis.goals results/final/episodes.json [more episodes.json ...] \\
         --policy models/ppo --seeds ppo_seeds/ --seeds models/ppo \\
-        --oracle results/oracle/oracle.json [--suite heldout]
+        --oracle results/oracle/oracle.json [--suite final]
 
 The policy under test (its name in the episodes files) against every other policy in them (the
 contenders: the hand-tuned gains ``baseline`` among them; names containing ``--learned`` are
@@ -234,8 +234,10 @@ def main(argv=None) -> int:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("episodes", nargs="+", help="evaluate.py episodes.json files")
     ap.add_argument("--policy", required=True, help="the policy under test (its name there)")
-    ap.add_argument("--suite", default="heldout",
-                    help="the stratified suite whose episodes are judged (default: heldout)")
+    ap.add_argument("--suite", default="final",
+                    help="the stratified suite whose episodes are judged, by the name its "
+                         "episodes were walked under (default: final; the walks of 2026-12-23 "
+                         "and 24 are heldout's, today's dev2)")
     ap.add_argument("--oracle", default=None, help="the per-cell oracle's oracle.json, for (c)")
     ap.add_argument("--seeds", action="append", default=[], metavar="TEXT",
                     help="the training seeds for (d): policies whose names contain this "

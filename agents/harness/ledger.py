@@ -1,9 +1,11 @@
-"""The held-out ledger: which policies have walked ``heldout``, when, at which commit, with what.
+"""The held-out ledger: which policies have walked a held-out suite (``suites.HELD_OUT``: the
+final test suite), when, at which commit, with what.
 
-``heldout`` judges policies once they are final, and each policy walks it once
+A held-out suite judges policies once they are final, and each policy walks it once
 ([the benchmark](../../docs/benchmark.md#suites)). The ledger makes that checkable: a JSON list
-of walks, each with the policy's name, a fingerprint of the files that define it (a changed
-model is another policy), the date, the commit, the output folder and the success count.
+of walks, each with the policy's name, the suite, a fingerprint of the files that define it (a
+changed model is another policy), the date, the commit, the output folder and the success
+count.
 ``evaluate.py --final`` refuses a policy whose fingerprint has a complete walk in the ledger,
 before any episode runs, enters each policy's walk as started (with the commit that runs it)
 before its first episode, and replaces that entry when the walk ends: complete, or interrupted
@@ -50,15 +52,15 @@ def read_ledger(path: str | pathlib.Path) -> list[dict]:
     """The ledger's walks, oldest first ([] when the file does not exist yet)."""
     path = pathlib.Path(path)
     walks = _read_list(path, "a held-out ledger")
-    if not all(isinstance(w, dict) and "fingerprint" in w for w in walks):
+    if not all(isinstance(w, dict) and "fingerprint" in w and "suite" in w for w in walks):
         raise ValueError(f"{path}: not a held-out ledger (expected a list of walks, each "
-                         "with a fingerprint)")
+                         "with a fingerprint and a suite)")
     return walks
 
 
-def earlier_walk(walks: list[dict], fingerprint: str) -> dict | None:
-    """The complete walk of the policy with this fingerprint, if it has one."""
-    return next((w for w in walks if w["fingerprint"] == fingerprint
+def earlier_walk(walks: list[dict], fingerprint: str, suite: str) -> dict | None:
+    """The complete walk of ``suite`` by the policy with this fingerprint, if it has one."""
+    return next((w for w in walks if w["fingerprint"] == fingerprint and w["suite"] == suite
                  and w.get("status") == "complete"), None)
 
 
@@ -103,24 +105,25 @@ def outcomes_path(ledger: str | pathlib.Path) -> pathlib.Path:
     return pathlib.Path(ledger).with_name("heldout_outcomes.json")
 
 
-def check_outcomes(ledger: str | pathlib.Path, names: list[str]) -> None:
-    """``ValueError`` if a policy of these names has outcomes kept already: two walks under
-    one name would be read as one policy."""
+def check_outcomes(ledger: str | pathlib.Path, names: list[str], suite: str) -> None:
+    """``ValueError`` if a policy of these names has outcomes of ``suite`` kept already: two
+    walks under one name would be read as one policy."""
     path = outcomes_path(ledger)
-    kept = {r["policy"] for r in _read_list(path, "a file of held-out outcomes")}
+    kept = {r["policy"] for r in _read_list(path, "a file of held-out outcomes")
+            if r["slope_set"] == suite}
     clash = [n for n in names if n in kept]
     if clash:
         raise ValueError(f"{path} keeps outcomes of a policy named {clash[0]} already: a "
                          "different policy needs another name (rename its folder or file)")
 
 
-def keep_outcomes(ledger: str | pathlib.Path, episodes: list[dict]) -> pathlib.Path:
-    """Append the ``heldout`` rows of ``episodes`` (``evaluate.py``'s per-episode records),
-    cut to ``OUTCOME_KEYS``, to ``outcomes_path(ledger)``, atomically; the path."""
+def keep_outcomes(ledger: str | pathlib.Path, episodes: list[dict], suite: str) -> pathlib.Path:
+    """Append the rows of the held-out ``suite`` in ``episodes`` (``evaluate.py``'s per-episode
+    records), cut to ``OUTCOME_KEYS``, to ``outcomes_path(ledger)``, atomically; the path."""
     path = outcomes_path(ledger)
     rows = [{k: e[k] for k in OUTCOME_KEYS if k in e} for e in episodes
-            if e["slope_set"] == "heldout"]
-    check_outcomes(ledger, list(dict.fromkeys(r["policy"] for r in rows)))
+            if e["slope_set"] == suite]
+    check_outcomes(ledger, list(dict.fromkeys(r["policy"] for r in rows)), suite)
     path.parent.mkdir(parents=True, exist_ok=True)
     body = ",\n".join(json.dumps(r) for r in _read_list(path, "a file of held-out outcomes") + rows)
     atomic_write_text(path, f"[\n{body}\n]\n")

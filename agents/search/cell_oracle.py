@@ -4,7 +4,7 @@
         --start models/contenders/constant_ipop.json --out models/contenders/oracle
     python -m agents.search.cell_oracle --budget 120 --select 16 \\
         --start models/contenders/constant_ipop.json --out models/contenders/oracle
-    python -m agents.search.cell_oracle --walk heldout \\
+    python -m agents.search.cell_oracle --walk final \\
         --single models/contenders/constant_ipop.json --out models/contenders/oracle
 
 A single constant must serve every cell; an oracle told the cell (ground truth: the terrain
@@ -25,12 +25,12 @@ finalists' scores, the pick); a cell's optimiser state is ``<cell>.cma.pkl`` unt
 interrupted search continues where it stopped. The picks are a lower bound on each cell's
 best constant (a finite search), so the oracle is too.
 
-``--walk SUITE`` walks each episode of a stratified suite (``dev`` or ``heldout``) in
+``--walk SUITE`` walks each episode of a stratified suite (``dev``, ``dev2`` or ``final``) in
 ``--cells`` (default: all) with its cell's pick and with ``--single``, writing
 ``oracle_<SUITE>.json`` (``records``: cell, seed, group, ``oracle``, ``single``), which
 ``agents.analysis.goals --oracle`` reads; the suite's cells it does not hold (no pick yet, or
 not asked for) are listed (``cells_not_walked``). A cell already in that file is not walked
-again (``heldout`` is walked once): a later walk of other cells is merged into it.
+again (``final`` is walked once): a later walk of other cells is merged into it.
 """
 
 from __future__ import annotations
@@ -90,14 +90,14 @@ def walk(suite: str, picks: dict, single, args, outdir: pathlib.Path,
          walked: dict | None = None) -> dict:
     """Every episode of ``suite`` in ``args.cells`` (all if None) walked with its cell's pick and
     with the single constant; ``walked``, an earlier walk's result, keeps its cells, which are
-    not walked again (``heldout`` is walked once), and the two are merged."""
-    from biped_slope_env.benchmark.stratified import stratified_suite
+    not walked again (``final`` is walked once), and the two are merged."""
+    from biped_slope_env.benchmark import suites
 
     walked = walked or dict(records=[], cells={})
     if walked.get("single", args.single) != args.single:
         raise SystemExit(f"error: the earlier walk of {suite} has --single {walked['single']}, "
                          f"not {args.single}: a walk compares with one constant")
-    specs = stratified_suite(suite)
+    specs = suites.suite(suite, 1)  # a fixed suite: its own episodes
     suite_cells = {s.cell for s in specs}
     wanted = set(args.cells) if args.cells else suite_cells
     if wanted - suite_cells:
@@ -157,7 +157,7 @@ def main(argv=None) -> int:
     ap.add_argument("--select", type=int, default=16,
                     help="fresh episodes each finalist walks for the pick (default: %(default)s)")
     ap.add_argument("--start", default=None, help="a constant-gains JSON to start from")
-    ap.add_argument("--walk", choices=("dev", "heldout"), default=None,
+    ap.add_argument("--walk", choices=("dev", "dev2", "final"), default=None,
                     help="no search: walk the picks in --out on this suite")
     ap.add_argument("--single", default=None,
                     help="with --walk: the single constant to walk beside the picks")

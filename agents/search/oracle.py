@@ -11,7 +11,7 @@ constant for each. The gap is the *headroom* that conditioning on what the contr
 schedule, a learned policy) could at most recover with constants; on the ``change`` and
 ``patch`` courses the oracle is the best constant for the whole changing course, which only
 online tuning can beat. Per cell, on that cell's own fresh ``train``-role draws (never a val,
-dev or heldout episode), with common random numbers:
+dev or dev2 episode), with common random numbers:
 
 1. candidates: the hand-tuned gains, the ``--pool`` files, each generation's best of a search
    (``--progress``), and each knot of a searched schedule (``--knots``);
@@ -327,7 +327,7 @@ def main(argv=None) -> int:
                     help="perturbations of the round-1 winner per cell")
     ap.add_argument("--sigma", type=float, default=0.3,
                     help="perturbation std [action units]")
-    ap.add_argument("--suite", default="dev", choices=("dev", "heldout"),
+    ap.add_argument("--suite", default="dev", choices=("dev", "dev2"),
                     help="the stratified suite the picks walk (default: dev)")
     ap.add_argument("--out", default="results/oracle")
     ap.add_argument("--workers", type=int, default=2)

@@ -154,7 +154,7 @@ def prepare(args: TrainArgs) -> Prepared:
             raise ValueError(f"eval set {name!r}: model selection walks "
                              f"{' or '.join(SELECTION_SUITES)}"
                              + (f" ({name} is never walked in training)"
-                                if name in ("dev", "heldout") else ""))
+                                if name in ("dev", "dev2", "final") else ""))
     if len(set(eval_sets)) < len(eval_sets):
         raise ValueError(f"eval sets name a suite twice: {', '.join(eval_sets)}")
     n_eval = args.eval_episodes or cfg["eval_episodes"]

@@ -23,8 +23,10 @@ seed (``ROLE_SEEDS``), so the suites never depend on anything a run does:
   change mid-course (``val`` has 24 such courses);
 - ``dev``: drawn like ``val``, 5 episodes per cell and 30 of each changing course, a
   development suite: policies have been compared on it again and again;
-- ``heldout``: walked once per shipped policy, once the policies it judges are final
-  (``HELDOUT``). It is built to resolve differences: 20 episodes in every cell where some policy
+- ``dev2``: a development suite of the held-out design (``HELDOUT``; ``heldout_suite``),
+  walked once by each policy of 2026-12-23 and 24 as the held-out suite and a development suite
+  since; the final suite (``final.py``) has its design from seeds of its own. The design is
+  built to resolve differences: 20 episodes in every cell where some policy
   fails, 4 in the cells where every policy walked every ``dev`` episode (``SATURATED``), 150
   change and 150 patch courses of the second design, and every episode walked as ``variants``
   nuisance variants (``spec.variants``: the slopes' starts and angles jittered, the friction
@@ -60,7 +62,7 @@ DESIGNS = (1, 2)
 # change course a quarter of the rest (36% changing in all)
 CHANGE_MIX = (0.25, 0.15)
 ROLE_SEEDS = {"train": 51_000, "val": 52_000, "val_changing": 52_100, "dev": 53_000,
-              "heldout": 54_000}
+              "dev2": 54_000}
 # episodes per cell, change courses and patch courses per role
 # (dev: 42 x 5 + 30 + 30 = 270 distinct episodes)
 DEFAULT_SIZES = {"train": (1, 6, 0), "val": (3, 12, 12), "val_changing": (0, 48, 48),
@@ -135,14 +137,14 @@ def stratified_suite(role: str, per_cell: int | None = None, change: int | None 
     friction-patch courses (those last from a random stream of their own).
 
     Defaults: ``DEFAULT_SIZES``. ``generation`` gives ``train`` a fresh draw (searches use one
-    per generation); the other roles accept only 0. ``heldout`` is ``heldout_suite()`` and
+    per generation); the other roles accept only 0. ``dev2`` is ``heldout_suite()`` and
     takes no sizes.
     """
     if role not in ROLE_SEEDS:
         raise ValueError(f"unknown role {role!r}: one of {', '.join(ROLE_SEEDS)}")
-    if role == "heldout":
+    if role == "dev2":
         if (per_cell, change, patch, generation) != (None, None, None, 0):
-            raise ValueError("role 'heldout' is fixed (HELDOUT): it takes no sizes or generation")
+            raise ValueError("role 'dev2' is fixed (HELDOUT): it takes no sizes or generation")
         return heldout_suite()
     if generation and role != "train":
         raise ValueError(f"role {role!r} is fixed: only 'train' draws anew per generation")
@@ -161,7 +163,7 @@ def stratified_suite(role: str, per_cell: int | None = None, change: int | None 
         [draw_cell(PATCH, rng_patch) for _ in range(n_patch)]
 
 
-def heldout_suite(seed: int = ROLE_SEEDS["heldout"]) -> list[EpisodeSpec]:
+def heldout_suite(seed: int = ROLE_SEEDS["dev2"]) -> list[EpisodeSpec]:
     """The held-out suite (``HELDOUT``), every episode as its nuisance variants, in the order
     cells, change courses, patch courses (variants of one episode together).
 

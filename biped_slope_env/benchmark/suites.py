@@ -36,7 +36,7 @@ from .spec import PERTURBATION, EpisodeSpec, perturbed, with_conditions, with_co
 from .stratified import stratified_suite
 
 __all__ = ["EpisodeSpec", "suite", "perturbed", "PERTURBATION", "SUITE_NAMES", "course_reach_m",
-           "unreached_segments", "with_course", "with_conditions"]
+           "unreached_segments", "with_course", "with_conditions", "STRATIFIED", "HELD_OUT"]
 
 
 _HARD = (
@@ -48,23 +48,29 @@ _HARD = (
     ("5 kg, +7.18 deg", [(0.22, 7.18)], {"payload_kg": 5.0}),
 )
 
-SUITE_NAMES = (*SLOPE_SETS, "test", "val", "val_changing", "dev", "heldout", "train",
+SUITE_NAMES = (*SLOPE_SETS, "test", "val", "val_changing", "dev", "dev2", "final", "train",
                "hard")
-# built by ``stratified.stratified_suite`` (their own seeds)
-STRATIFIED = ("val", "val_changing", "dev", "heldout")
+# built by ``stratified.stratified_suite`` and ``final.final_suite`` (their own seeds)
+STRATIFIED = ("val", "val_changing", "dev", "dev2", "final")
+# walked once per final policy (``evaluate.py --final``, recorded in the held-out ledger)
+HELD_OUT = ("final",)
 
 
 def suite(name: str, episodes: int, seed: int = 0, train_conditions: dict | None = None,
           perturb: bool = True) -> list[EpisodeSpec]:
     """``episodes`` seeded specs of a named suite (its terrains taken in turn).
 
-    ``val``, ``val_changing``, ``dev`` and ``heldout`` are the stratified suites
-    (``stratified.py``): fixed episodes of their own seeds, whatever ``episodes``, ``seed`` and
-    ``perturb`` say.
+    ``val``, ``val_changing``, ``dev``, ``dev2`` and ``final`` are the stratified suites
+    (``stratified.py``, ``final.py``): fixed episodes of their own seeds, whatever
+    ``episodes``, ``seed`` and ``perturb`` say.
 
     With ``perturb`` each episode of a named suite (not ``train``, which is random anyway) gets
     its own draw of ``PERTURBATION``; without it, the terrains and conditions are exact.
     """
+    if name == "final":
+        from .final import final_suite
+
+        return final_suite()
     if name in STRATIFIED:
         return stratified_suite(name)
     specs = _suite(name, episodes, seed, train_conditions)
