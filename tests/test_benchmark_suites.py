@@ -54,7 +54,8 @@ def test_selection_on_val_and_val_changing_walks_a_spread_subset_of_each():
 @pytest.mark.parametrize("role, other", [("val", "dev"), ("val_changing", "dev"),
                                          ("val", "dev2"), ("val_changing", "dev2"),
                                          ("dev", "dev2"), ("val", "final"), ("dev", "final"),
-                                         ("dev2", "final")])
+                                         ("dev2", "final"), ("val", "select"),
+                                         ("select", "dev2"), ("select", "final")])
 def test_the_fixed_suites_share_no_episode(role, other):
     val, heldout = suite(role, 1), suite(other, 1)
     assert len(heldout) >= 200
@@ -387,3 +388,24 @@ def test_the_final_suites_out_of_distribution_part_is_beyond_every_training_draw
                     {"t_band_weights": (3.0, 1.0, 1.0)}):
         training += [draw_episode(rng, **options) for _ in range(3000)]
     assert [s for s in training if beyond_training(s)] == []
+
+
+def test_the_selection_suite_weights_the_bands_where_seeds_differ():
+    """``select`` holds 8 episodes in each fast-gait cell and each slow loaded steep, multi and
+    ridge cell, 2 elsewhere, 24 change and 24 patch courses, each as 2 variants; the power it
+    states for a 0.1 drop is highest at the fast gaits."""
+    from biped_slope_env.benchmark.stratified import SELECT, select_power, select_suite
+
+    specs = select_suite()
+    groups = Counter(s.group for s in specs)
+    assert set(groups.values()) == {SELECT["variants"]}
+    per_cell = Counter(s.cell for s in specs[::SELECT["variants"]])
+    for cell, n in per_cell.items():
+        if "T1.0-1.6" in cell or cell in SELECT["slow_loaded"]:
+            assert n == 8, cell
+        elif cell in ("change", "patch"):
+            assert n == 24
+        else:
+            assert n == 2, cell
+    power = select_power()
+    assert max(power, key=power.get).startswith("fast") and power["fast gaits (T 1.0-1.6 s)"] > 0.8

@@ -145,3 +145,35 @@ def test_distilling_recovers_a_schedule_exactly_and_interpolates_as_a_schedule_d
     table = fit_table(far, actions[contexts[:, 0] < 2.0], GRID, ridge=1e-3)
     last = np.array(table).reshape(5, 3, 3, 6)[-1]
     assert np.allclose(last, actions[contexts[:, 0] < 2.0].mean(axis=0), atol=1e-6)
+
+
+def test_a_selector_gives_its_bins_choice_by_t_and_load_estimate(tmp_path):
+    """The selector acts as the gain set its file names for the controller's T band and load
+    estimate (light or heavy), nothing else."""
+    import json
+
+    import numpy as np
+
+    from agents.policies import load_policy
+    from agents.policies.schedule import LoadEstimator
+    from biped_slope_env.observation import STEP_OBS_SIZE, observation_field
+
+    for name, a in (("a", 0.1), ("b", -0.2), ("c", 0.3)):
+        (tmp_path / f"{name}.json").write_text(json.dumps({"action": [a] * 6}))
+    spec = {n: f"constant:{tmp_path / n}.json" for n in "abc"}
+    one = LoadEstimator.FEATURES.index("one")
+    for load, heavy in ((1.0, False), (3.0, True)):
+        weights = [0.0] * len(LoadEstimator.FEATURES)
+        weights[one] = load  # an estimate of ``load`` kg whatever the step
+        path = tmp_path / f"selector_{load}.json"
+        path.write_text(json.dumps({
+            "kind": "selector", "t_edges_s": [1.6, 2.3], "load_edge_kg": 1.75,
+            "choices": [[spec["a"], spec["b"]], [spec["b"], spec["c"]], ["baseline", spec["a"]]],
+            "load_estimator": {"weights": weights}}))
+        selector = load_policy(f"selector:{path}")
+        for t, light, loaded in ((1.2, 0.1, -0.2), (2.0, -0.2, 0.3), (2.8, 0.0, 0.1)):
+            obs = np.zeros(STEP_OBS_SIZE, np.float32)
+            observation_field(obs, "step_period_s")[:] = t
+            action, _ = selector.predict(obs)
+            assert np.allclose(action, loaded if heavy else light), (t, load)
+        assert str(path) in map(str, selector.files)

@@ -26,10 +26,12 @@ from .constant import ConstantPolicy
 from .gains import load_gains
 from .sb3 import PolicyError, SB3Policy
 from .schedule import SchedulePolicy
+from .selector import SelectorPolicy
 
 __all__ = ["load_policy", "policy_name", "policy_fingerprint", "what_walks", "run_job",
            "PolicyError",
            "expand_specs", "load_gains", "BaselinePolicy", "ConstantPolicy", "SchedulePolicy",
+           "SelectorPolicy",
            "SB3Policy"]
 
 
@@ -53,7 +55,8 @@ def load_policy(spec: str):
     """A policy from its command-line spec (cached per process)."""
     if spec == "baseline":
         return BaselinePolicy()
-    for prefix, cls in (("constant:", ConstantPolicy), ("schedule:", SchedulePolicy)):
+    for prefix, cls in (("constant:", ConstantPolicy), ("schedule:", SchedulePolicy),
+                        ("selector:", SelectorPolicy)):
         if spec.startswith(prefix):
             try:
                 return cls.load(spec.split(":", 1)[1])

@@ -30,7 +30,7 @@ from biped_slope_env.fileio import atomic_write_text
 __all__ = ["TrainArgs", "Prepared", "prepare", "train", "print_config", "WarmStartError",
            "SELECTION_SUITES"]
 
-SELECTION_SUITES = ("val", "val_changing")  # the fixed suites model selection may walk
+SELECTION_SUITES = ("val", "val_changing", "select")  # the fixed suites selection may walk
 
 
 @dataclass

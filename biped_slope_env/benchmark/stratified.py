@@ -43,7 +43,7 @@ from .spec import EpisodeSpec, variants
 __all__ = ["FAMILIES", "T_BANDS_S", "PAYLOAD_BANDS_KG", "FRICTION", "ROLE_SEEDS", "COURSE_STEPS",
            "CHANGE", "PATCH", "PATCH_FRICTION", "CHANGE_MIX", "DESIGNS", "cells",
            "stratified_suite", "cell_of", "draw_episode", "band_weights", "HELDOUT", "SATURATED",
-           "heldout_suite", "draw_cell"]
+           "heldout_suite", "draw_cell", "SELECT", "select_suite", "select_power"]
 
 FAMILIES = ("flat", "up", "down", "ridge", "valley", "multi", "steep")
 T_BANDS_S = {"T1.0-1.6": (1.0, 1.6), "T1.6-2.3": (1.6, 2.3), "T2.3-3.0": (2.3, 3.0)}
@@ -62,7 +62,14 @@ DESIGNS = (1, 2)
 # change course a quarter of the rest (36% changing in all)
 CHANGE_MIX = (0.25, 0.15)
 ROLE_SEEDS = {"train": 51_000, "val": 52_000, "val_changing": 52_100, "dev": 53_000,
-              "dev2": 54_000}
+              "dev2": 54_000, "select": 57_000}
+# the selection suite (``select_suite``): weighted to where training seeds differ, the fast gaits
+# and slow loaded steep, multi-segment and ridged ground; every episode as two variants
+SELECT = {"fast_band": "T1.0-1.6", "per_fast_cell": 8,
+          "slow_loaded": ("steep|T2.3-3.0|2.5-5kg", "multi|T2.3-3.0|2.5-5kg",
+                          "ridge|T2.3-3.0|2.5-5kg"),
+          "per_slow_loaded_cell": 8, "per_other_cell": 2, "change": 24, "patch": 24,
+          "design": 2, "variants": 2}
 # episodes per cell, change courses and patch courses per role
 # (dev: 42 x 5 + 30 + 30 = 270 distinct episodes)
 DEFAULT_SIZES = {"train": (1, 6, 0), "val": (3, 12, 12), "val_changing": (0, 48, 48),
@@ -142,6 +149,10 @@ def stratified_suite(role: str, per_cell: int | None = None, change: int | None 
     """
     if role not in ROLE_SEEDS:
         raise ValueError(f"unknown role {role!r}: one of {', '.join(ROLE_SEEDS)}")
+    if role == "select":
+        if (per_cell, change, patch, generation) != (None, None, None, 0):
+            raise ValueError("role 'select' is fixed (SELECT): it takes no sizes or generation")
+        return select_suite()
     if role == "dev2":
         if (per_cell, change, patch, generation) != (None, None, None, 0):
             raise ValueError("role 'dev2' is fixed (HELDOUT): it takes no sizes or generation")
@@ -179,6 +190,47 @@ def heldout_suite(seed: int = ROLE_SEEDS["dev2"]) -> list[EpisodeSpec]:
     base += [draw_cell(CHANGE, rng, h["design"]) for _ in range(h["change"])]
     base += [draw_cell(PATCH, rng, h["design"]) for _ in range(h["patch"])]
     return [v for spec in base for v in variants(spec, h["variants"], rng_variants)]
+
+
+def select_suite(seed: int = ROLE_SEEDS["select"]) -> list[EpisodeSpec]:
+    """The selection suite (``SELECT``), every episode as its nuisance variants: 8 episodes in
+    each fast-gait cell and in each slow loaded steep, multi and ridge cell, 2 elsewhere, 24
+    change and 24 patch courses of the second design; never a test suite's episodes."""
+    s = SELECT
+    rng = np.random.default_rng([seed, 0])
+    rng_variants = np.random.default_rng([seed, 2])
+    grid = [c for c in cells() if c not in (CHANGE, PATCH)]
+
+    def n(c: str) -> int:
+        if c.split("|")[1] == s["fast_band"]:
+            return s["per_fast_cell"]
+        return s["per_slow_loaded_cell"] if c in s["slow_loaded"] else s["per_other_cell"]
+
+    base = [draw_cell(c, rng) for c in grid for _ in range(n(c))]
+    base += [draw_cell(CHANGE, rng, s["design"]) for _ in range(s["change"])]
+    base += [draw_cell(PATCH, rng, s["design"]) for _ in range(s["patch"])]
+    return [v for spec in base for v in variants(spec, s["variants"], rng_variants)]
+
+
+def select_power(drop: float = 0.1, discordance: float = 0.2, alpha: float = 0.05,
+                 variant_correlation: float = 0.5) -> dict[str, float]:
+    """The power of a one-sided paired comparison of two checkpoints on the selection suite, per
+    part, against a true ``drop`` in success: each episode a unit (its variants' mean), a
+    ``discordance`` of the walks differing between the two, the variants of one episode
+    correlated by ``variant_correlation``."""
+    import math
+
+    from scipy import stats as st
+
+    k = SELECT["variants"]
+    sd = math.sqrt(discordance * (1 + (k - 1) * variant_correlation) / k)
+    fast = SELECT["per_fast_cell"] * sum(1 for c in cells() if SELECT["fast_band"] in c)
+    parts = {"fast gaits (T 1.0-1.6 s)": fast,
+             "slow loaded steep, multi, ridge": SELECT["per_slow_loaded_cell"] *
+             len(SELECT["slow_loaded"]),
+             "changing courses": SELECT["change"] + SELECT["patch"]}
+    z = st.norm.ppf(1 - alpha)
+    return {name: float(st.norm.cdf(drop * math.sqrt(n) / sd - z)) for name, n in parts.items()}
 
 
 def draw_episode(rng: np.random.Generator, change_fraction: float = 0.125,

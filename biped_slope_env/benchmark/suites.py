@@ -48,10 +48,10 @@ _HARD = (
     ("5 kg, +7.18 deg", [(0.22, 7.18)], {"payload_kg": 5.0}),
 )
 
-SUITE_NAMES = (*SLOPE_SETS, "test", "val", "val_changing", "dev", "dev2", "final", "train",
-               "hard")
+SUITE_NAMES = (*SLOPE_SETS, "test", "val", "val_changing", "select", "dev", "dev2", "final",
+               "train", "hard")
 # built by ``stratified.stratified_suite`` and ``final.final_suite`` (their own seeds)
-STRATIFIED = ("val", "val_changing", "dev", "dev2", "final")
+STRATIFIED = ("val", "val_changing", "select", "dev", "dev2", "final")
 # walked once per final policy (``evaluate.py --final``, recorded in the held-out ledger)
 HELD_OUT = ("final",)
 
