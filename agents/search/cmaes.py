@@ -25,8 +25,11 @@ draws:
 Kinds: ``constant``, one residual action; ``context``, a schedule over what the controller knows
 at each decision (its gait period T, its load estimate and its slope estimate): a piecewise-
 linear function of T (knots at 1, 2 and 3 s) plus a linear term in each of the load and the
-slope, laid on the schedule's grid (T x load 0, 5 kg x slope -10, +10 deg), exact inside it. The
-constant is the context schedule with its linear terms at zero, which is where the search starts.
+slope, laid on the schedule's grid (T x load 0, 5 kg x slope -10, +10 deg), exact inside it;
+``context2``, the same with knots at 1, 1.3, 1.6, 2.3 and 3 s, so that the fast gaits have
+knots of their own (``KNOTS``). The constant is a schedule with every knot at it and its linear
+terms at zero, which is where the search starts. The file records the budget, the generations,
+the final step size and the final mean's ``val`` score beside the pick's.
 Every generation is appended to ``<out>.progress.json``; the optimiser's state to ``<out>.cma.pkl``,
 from which ``--resume`` continues. ``--address`` runs the episodes as Ray tasks on a cluster.
 """
@@ -48,13 +51,15 @@ from biped_slope_env.fileio import atomic_path, atomic_write_text
 RETURN_SCALE = 1e-5  # return's weight in the fitness: ties in success only
 DRAW_BASE = 40_000  # the train-role streams of these searches: [DRAW_BASE, seed, generation]
 T_KNOTS_S = (1.0, 2.0, 3.0)
+# each schedule kind's knots in T [s]: context2 gives the fast end knots of its own
+KNOTS = {"context": T_KNOTS_S, "context2": (1.0, 1.3, 1.6, 2.3, 3.0)}
 LOAD_KNOTS_KG = (0.0, 5.0)
 SLOPE_KNOTS_DEG = (-10.0, 10.0)
 CONTEXT_INPUTS = ("step_period_s", "load_estimate_kg", "slope_estimate_deg")
 
 
 def dims(kind: str) -> int:
-    return 6 if kind == "constant" else 6 * (len(T_KNOTS_S) + 2)
+    return 6 if kind == "constant" else 6 * (len(KNOTS[kind]) + 2)
 
 
 def bounds(kind: str) -> tuple[list[float], list[float]]:
@@ -62,18 +67,19 @@ def bounds(kind: str) -> tuple[list[float], list[float]]:
     change of the action across the whole load or slope axis)."""
     if kind == "constant":
         return [-1.0] * 6, [1.0] * 6
-    n_level = 6 * len(T_KNOTS_S)
+    n_level = 6 * len(KNOTS[kind])
     return [-1.0] * n_level + [-2.0] * 12, [1.0] * n_level + [2.0] * 12
 
 
-def context_table(x) -> np.ndarray:
+def context_table(x, kind: str = "context") -> np.ndarray:
     """The schedule's actions on its grid (T x load x slope, C order) from the search vector:
     the T knots' actions, then the load's and the slope's linear terms."""
     x = np.asarray(x, dtype=float)
-    level = x[:18].reshape(len(T_KNOTS_S), 6)
-    d_load, d_slope = x[18:24], x[24:30]
-    table = np.empty((len(T_KNOTS_S), 2, 2, 6))
-    for i in range(len(T_KNOTS_S)):
+    n = len(KNOTS[kind])
+    level = x[:6 * n].reshape(n, 6)
+    d_load, d_slope = x[6 * n:6 * n + 6], x[6 * n + 6:6 * n + 12]
+    table = np.empty((n, 2, 2, 6))
+    for i in range(n):
         for j, lj in enumerate((-0.5, 0.5)):
             for k, sk in enumerate((-0.5, 0.5)):
                 table[i, j, k] = level[i] + lj * d_load + sk * d_slope
@@ -82,7 +88,9 @@ def context_table(x) -> np.ndarray:
 
 def start_vector(kind: str, action) -> np.ndarray:
     a = np.asarray(action, dtype=float)
-    return a.copy() if kind == "constant" else np.concatenate([np.tile(a, 3), np.zeros(12)])
+    if kind == "constant":
+        return a.copy()
+    return np.concatenate([np.tile(a, len(KNOTS[kind])), np.zeros(12)])
 
 
 def make_policy(kind: str, x, estimator=None):
@@ -90,8 +98,8 @@ def make_policy(kind: str, x, estimator=None):
 
     if kind == "constant":
         return ConstantPolicy(np.clip(np.asarray(x, dtype=float), -1.0, 1.0))
-    return SchedulePolicy(list(CONTEXT_INPUTS), [T_KNOTS_S, LOAD_KNOTS_KG, SLOPE_KNOTS_DEG],
-                          context_table(x).reshape(-1, 6), load_estimator=estimator)
+    return SchedulePolicy(list(CONTEXT_INPUTS), [KNOTS[kind], LOAD_KNOTS_KG, SLOPE_KNOTS_DEG],
+                          context_table(x, kind).reshape(-1, 6), load_estimator=estimator)
 
 
 def _episode(args) -> tuple[bool, float]:
@@ -199,7 +207,9 @@ class Search:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--kind", choices=("constant", "context"), required=True)
+    ap.add_argument("--kind", choices=("constant", *KNOTS), required=True,
+                    help="constant, or a schedule over T (knots: context 1, 2, 3 s; context2 "
+                         "1, 1.3, 1.6, 2.3, 3 s), the load and the slope estimate")
     ap.add_argument("--out", required=True, help="the JSON file to write")
     ap.add_argument("--budget", type=int, default=4000,
                     help="train-role episodes the search walks in all (default: %(default)s)")
@@ -226,9 +236,9 @@ def main(argv=None) -> int:
     from biped_slope_env.benchmark.stratified import stratified_suite
 
     estimator = None
-    if args.kind == "context":
+    if args.kind in KNOTS:
         if not args.load_estimator:
-            ap.error("--kind context needs --load-estimator")
+            ap.error(f"--kind {args.kind} needs --load-estimator")
         estimator = json.loads(pathlib.Path(args.load_estimator).read_text())["weights"]
     out = pathlib.Path(args.out)
     progress_path, state_path = out.with_suffix(".progress.json"), out.with_suffix(".cma.pkl")
@@ -278,6 +288,10 @@ def main(argv=None) -> int:
                 val_return=float(vs[pick, 1]), picked=finalists[pick]["what"],
                 picked_run=finalists[pick]["run"],
                 finalists=[{k: v for k, v in f.items() if k != "x"} for f in finalists],
+                final_step_size=float(search.es.sigma),
+                final_mean_val_success=next(
+                    (f["val_success"] for f in reversed(finalists) if f["what"] == "final mean"),
+                    None),
                 wall_s=time.time() - t0,
                 command=" ".join(["python -m agents.search", *sys.argv[1:]]))
     if args.kind == "constant":
@@ -286,8 +300,9 @@ def main(argv=None) -> int:
     else:
         from agents.policies.schedule import write_schedule
 
-        write_schedule(out, list(CONTEXT_INPUTS), [T_KNOTS_S, LOAD_KNOTS_KG, SLOPE_KNOTS_DEG],
-                       context_table(x).reshape(-1, 6), search_vector=x.tolist(),
+        write_schedule(out, list(CONTEXT_INPUTS),
+                       [KNOTS[args.kind], LOAD_KNOTS_KG, SLOPE_KNOTS_DEG],
+                       context_table(x, args.kind).reshape(-1, 6), search_vector=x.tolist(),
                        load_estimator=json.loads(pathlib.Path(args.load_estimator).read_text()),
                        **meta)
     print(f"wrote {out}: val success {vs[pick, 0]:.3f} ({finalists[pick]['what']}, run "
