@@ -8,6 +8,8 @@ Policies (--policy, repeatable; the first is the one under test, compared with e
   constant:PATH         a fixed residual action from a JSON file (models/contenders/)
   schedule:PATH         gains interpolated over what the controller knows (its T, slope
                         estimate, DOB) from a JSON table, e.g. models/contenders/rule_T2.json
+  selector:PATH         per T band and load estimate, one of several gain sets, e.g.
+                        models/contenders/selector.json
   PATH                  a train.py run folder or an SB3 model .zip (its statistics, base gains
                         and observation settings come with it; loading unpickles: trust it)
   sweep:DIR             every trial of a sweep gathered by sweep.py
@@ -16,7 +18,7 @@ Ground (--slope-set and --terrain, repeatable; default: paper): the named sets (
 uphill, downhill, mixed, steep, test, train, hard), whose episodes each draw their own
 nuisances (slope start +-2 cm, angle +-0.5 deg, friction 0.8-1.2; --exact walks the grounds as
 given), a custom ground "x_start:angle_deg,...", or a fixed stratified suite (val, val_changing,
-dev, dev2, final: defined by their own seeds; --episodes, --seed, --exact and --steps do not
+select, dev, dev2, final: defined by their own seeds; --episodes, --seed, --exact and --steps do not
 apply to them; dev2 and final walk every episode as its nuisance variants, scored together;
 final, the held-out test suite, is walked only with --final, once per policy: the held-out
 ledger, ledger/heldout_walks.json, records each walk and refuses a policy that has one).
@@ -47,8 +49,9 @@ def parse_args(argv=None):
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--policy", action="append", default=None,
-                    help="baseline, constant:PATH, schedule:PATH, a train.py run folder or SB3 "
-                         "model .zip, or sweep:DIR (every trial of a sweep); repeatable, the "
+                    help="baseline, constant:PATH, schedule:PATH, selector:PATH, a train.py run "
+                         "folder or SB3 model .zip, or sweep:DIR (every trial of a sweep); "
+                         "repeatable, the "
                          "first is compared with every other (default: baseline)")
     ap.add_argument("--slope-set", action="append", default=None,
                     help="a named slope set (repeatable; default: paper)")
