@@ -28,7 +28,7 @@ from .sb3 import PolicyError, SB3Policy
 from .schedule import SchedulePolicy
 from .selector import SelectorPolicy
 
-__all__ = ["load_policy", "policy_name", "policy_fingerprint", "what_walks", "run_job",
+__all__ = ["load_policy", "policy_name", "policy_fingerprint", "what_walks", "run_job", "walks",
            "PolicyError",
            "expand_specs", "load_gains", "BaselinePolicy", "ConstantPolicy", "SchedulePolicy",
            "SelectorPolicy",
@@ -91,6 +91,11 @@ def policy_fingerprint(spec: str) -> str:
     for path in policy.files:
         digest.update(hashlib.sha256(pathlib.Path(path).read_bytes()).digest())
     return digest.hexdigest()
+
+
+def walks(args: tuple[str, EpisodeSpec, bool, bool]) -> bool:
+    """Whether ``run_job(args)``'s episode succeeds (what a search's pool maps)."""
+    return bool(run_job(args)["success"])
 
 
 def run_job(args: tuple[str, EpisodeSpec, bool, bool]) -> dict:

@@ -21,17 +21,12 @@ import sys
 import numpy as np
 
 from agents.harness.workers import exit_on_interrupt, map_jobs, progress_bar
+from agents.policies import walks
 from biped_slope_env.fileio import atomic_write_text
 
 
 def knot_of(t: float, knots) -> int:
     return int(np.argmin([abs(t - k) for k in knots]))
-
-
-def _walk(job) -> bool:
-    from agents.policies import run_job
-
-    return bool(run_job(job)["success"])
 
 
 def main(argv=None) -> int:
@@ -52,7 +47,7 @@ def main(argv=None) -> int:
     policies = [f"schedule:{args.schedule}", f"constant:{args.constant}"]
     jobs = [(p, s, False, False) for p in policies for s in specs]
     with progress_bar(len(jobs), "walks") as bar:
-        walked = map_jobs(_walk, jobs, args.workers, progress=bar.update)
+        walked = map_jobs(walks, jobs, args.workers, progress=bar.update)
     n = len(specs)
     per = {k: {"episodes": 0, "schedule": 0, "constant": 0} for k in range(len(knots))}
     for i, s in enumerate(specs):

@@ -21,6 +21,7 @@ import sys
 import time
 
 from agents.harness.workers import exit_on_interrupt, map_jobs, progress_bar
+from agents.policies import walks
 from biped_slope_env.fileio import atomic_write_text
 
 CANDIDATES = ("baseline", "constant:models/contenders/constant_ipop.json",
@@ -37,12 +38,6 @@ GENERATION = 700  # the train-role draw the selector is chosen on (no search use
 def bin_of(spec) -> tuple[int, int]:
     t, payload = spec.conditions["step_period_s"], spec.conditions.get("payload_kg", 0.0)
     return int(sum(t >= e for e in T_EDGES_S)), int(payload >= LOAD_EDGE_KG)
-
-
-def _walk(job) -> bool:
-    from agents.policies import run_job
-
-    return bool(run_job(job)["success"])
 
 
 def main(argv=None) -> int:
@@ -64,7 +59,7 @@ def main(argv=None) -> int:
                              patch=args.patch, generation=GENERATION)
     jobs = [(c, s, False, False) for c in CANDIDATES for s in specs]
     with progress_bar(len(jobs), "walks") as bar:
-        walked = map_jobs(_walk, jobs, args.workers, progress=bar.update)
+        walked = map_jobs(walks, jobs, args.workers, progress=bar.update)
     n_bins = (len(T_EDGES_S) + 1, 2)
     counts = {c: [[0, 0] for _ in range(n_bins[0])] for c in CANDIDATES}
     sizes = [[0, 0] for _ in range(n_bins[0])]
