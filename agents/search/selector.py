@@ -9,7 +9,7 @@ numbers). An episode belongs to the bin of its T band and its payload (light bel
 the candidate that walks the most is chosen, ties going to the earlier in ``CANDIDATES``. The
 file records every candidate's successes per bin, the draws and the budget; the selector acts
 on its load estimate (the contextual schedule's), the bins on the true payload it was chosen
-on.
+on. ``--val-check`` then holds it to every candidate on ``val``, band by band.
 """
 
 from __future__ import annotations
@@ -51,7 +51,14 @@ def main(argv=None) -> int:
                     help="a file whose load_estimator the selector uses (default: the "
                          "contextual schedule's)")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--val-check", default=None, metavar="EPISODES_JSON",
+                    help="no walks: read an evaluate.py episodes.json of val walked by the "
+                         "selector in --out and every candidate; in each T band where a "
+                         "candidate walks more than the selector, both of the band's bins take "
+                         "val's best there (ties to the earlier candidate), and the file says so")
     args = ap.parse_args(argv)
+    if args.val_check:
+        return val_check(pathlib.Path(args.out), pathlib.Path(args.val_check))
     from biped_slope_env.benchmark.stratified import stratified_suite
 
     t0 = time.time()
@@ -84,6 +91,38 @@ def main(argv=None) -> int:
     for t, row in enumerate(choices):
         print(f"T bin {t}: light {row[0]}, heavy {row[1]}")
     print(f"wrote {args.out} ({len(jobs)} walks, {out['wall_s'] / 60:.1f} min)")
+    return 0
+
+
+def val_check(path: pathlib.Path, episodes: pathlib.Path) -> int:
+    """The rule of ``--val-check`` applied to the selector file at ``path``."""
+    from agents.policies import policy_name
+
+    data = json.loads(path.read_text())
+    eps = json.loads(episodes.read_text())
+    me = policy_name(f"selector:{path}")
+    names = {policy_name(c): c for c in data["candidates"]}
+    bands = ("T1.0-1.6", "T1.6-2.3", "T2.3-3.0")
+    walked = {p: [0] * len(bands) for p in [me, *names]}
+    for e in eps:
+        b = e["cell"].split("|")[1] if "|" in e["cell"] else None
+        if b in bands and e["policy"] in walked:
+            walked[e["policy"]][bands.index(b)] += int(e["success"])
+    if any(e["slope_set"] != "val" for e in eps) or len(walked) != len(names) + 1:
+        raise SystemExit(f"error: {episodes} must hold val walked by {me} and every candidate")
+    changes = []
+    for t, band in enumerate(bands):
+        best = max(names, key=lambda n, t=t: (walked[n][t], -list(names).index(n)))
+        if walked[best][t] > walked[me][t]:
+            changes.append({"band": band, "selector": walked[me][t], "to": names[best],
+                            "walks": walked[best][t]})
+            data["choices"][t] = [names[best], names[best]]
+    data["val_check"] = {"episodes": str(episodes), "walked_per_band": walked,
+                         "bands": list(bands), "changes": changes}
+    atomic_write_text(path, json.dumps(data, indent=2) + "\n")
+    for c in changes:
+        print(f"{c['band']}: the selector walked {c['selector']}, {c['to']} {c['walks']}: "
+              f"the band takes {c['to']}")
     return 0
 
 
