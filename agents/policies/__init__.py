@@ -58,8 +58,10 @@ def load_policy(spec: str):
     for prefix, cls in (("constant:", ConstantPolicy), ("schedule:", SchedulePolicy),
                         ("selector:", SelectorPolicy)):
         if spec.startswith(prefix):
-            try:
-                return cls.load(spec.split(":", 1)[1])
+            path = spec.split(":", 1)[1]
+            try:  # a selector loads the specs it names with this same function
+                return (cls.load(path, load_policy) if cls is SelectorPolicy
+                        else cls.load(path))
             except (FileNotFoundError, ValueError) as e:
                 raise PolicyError(str(e)) from None
     return SB3Policy(spec)

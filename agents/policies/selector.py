@@ -29,10 +29,9 @@ __all__ = ["SelectorPolicy"]
 class SelectorPolicy:
     """One of several policies per context bin (module docstring)."""
 
-    def __init__(self, t_edges_s, load_edge_kg: float, choices, load_estimator,
+    def __init__(self, t_edges_s, load_edge_kg: float, choices, load_estimator, load_policy,
                  name: str = "selector") -> None:
-        from . import load_policy
-
+        """``load_policy`` turns a spec into a policy (``agents.policies.load_policy``)."""
         self.t_edges = np.asarray(t_edges_s, dtype=float)
         if self.t_edges.ndim != 1 or not np.all(np.diff(self.t_edges) > 0):
             raise ValueError(f"t_edges_s = {t_edges_s!r}: increasing numbers")
@@ -49,12 +48,13 @@ class SelectorPolicy:
         self.files = ()
 
     @classmethod
-    def load(cls, path: str | os.PathLike) -> SelectorPolicy:
+    def load(cls, path: str | os.PathLike, load_policy) -> SelectorPolicy:
         path = pathlib.Path(path)
         try:
             data = json.loads(path.read_text())
             policy = cls(data["t_edges_s"], data["load_edge_kg"], data["choices"],
-                         data["load_estimator"]["weights"], name=f"selector:{path.stem}")
+                         data["load_estimator"]["weights"], load_policy,
+                         name=f"selector:{path.stem}")
         except FileNotFoundError:
             raise FileNotFoundError(f"{path}: no such selector file") from None
         except (json.JSONDecodeError, KeyError, TypeError) as e:
