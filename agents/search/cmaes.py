@@ -93,6 +93,17 @@ def start_vector(kind: str, action) -> np.ndarray:
     return np.concatenate([np.tile(a, len(KNOTS[kind])), np.zeros(12)])
 
 
+def vector_on_knots(schedule: dict, kind: str) -> np.ndarray:
+    """A schedule file's search vector moved onto ``kind``'s knots: the T levels interpolated
+    (linearly, as the schedule does), the load and slope terms kept."""
+    x = np.asarray(schedule["search_vector"], dtype=float)
+    theirs = schedule["grid"][0]
+    levels = x[:6 * len(theirs)].reshape(len(theirs), 6)
+    mine = np.array([[np.interp(t, theirs, levels[:, j]) for j in range(6)]
+                     for t in KNOTS[kind]])
+    return np.concatenate([mine.ravel(), x[6 * len(theirs):]])
+
+
 def make_policy(kind: str, x, estimator=None):
     from agents.policies import ConstantPolicy, SchedulePolicy
 
@@ -223,6 +234,10 @@ def main(argv=None) -> int:
     ap.add_argument("--sigma", type=float, default=0.3, help="initial step (action units)")
     ap.add_argument("--start", default=None,
                     help="a constant-gains JSON to start from (default: the hand-tuned gains)")
+    ap.add_argument("--start-schedule", default=None, metavar="JSON",
+                    help="a schedule kind's search from another schedule's search vector (a "
+                         "context or context2 file): its T knots interpolated onto this "
+                         "kind's, its load and slope terms as they are")
     ap.add_argument("--load-estimator", default=None, metavar="JSON",
                     help="context: the load estimate's calibration "
                          "(python -m agents.search.load_estimator)")
@@ -245,13 +260,19 @@ def main(argv=None) -> int:
     x0 = np.zeros(6)
     if args.start:
         x0 = np.asarray(json.loads(pathlib.Path(args.start).read_text())["action"], float)
+    start = start_vector(args.kind, x0)
+    if args.start_schedule:
+        if args.kind not in KNOTS:
+            ap.error("--start-schedule starts a schedule kind")
+        start = vector_on_knots(json.loads(pathlib.Path(args.start_schedule).read_text()),
+                                args.kind)
     if args.resume and state_path.exists():
         with open(state_path, "rb") as f:
             search = pickle.load(f)
         print(f"resuming at generation {search.generation}, {search.used} episodes walked",
               file=sys.stderr)
     else:
-        search = Search(args.kind, start_vector(args.kind, x0), args.sigma, args.popsize,
+        search = Search(args.kind, start, args.sigma, args.popsize,
                         args.budget, args.restarts, args.seed)
     t0 = time.time()
     print(f"{args.kind}: {dims(args.kind)} numbers, {args.episodes} fresh episodes per "
