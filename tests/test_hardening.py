@@ -316,11 +316,14 @@ def test_a_search_cli_stopped_by_sigterm_says_so_in_one_line():
     proc = subprocess.Popen([sys.executable, "-c", code], cwd=ROOT, start_new_session=True,
                             stderr=subprocess.PIPE, text=True)
     try:
+        # the forkserver, the resource tracker and both workers: a worker still being spawned
+        # when the signal comes would print the spawn's own traceback (a loaded machine)
         deadline = time.time() + 60
-        while len(_descendants(proc.pid)) < 3 and time.time() < deadline:
+        while len(_descendants(proc.pid)) < 4 and time.time() < deadline:
             time.sleep(0.2)
+        time.sleep(1.0)  # both workers past their start-up, in time.sleep
         workers = _descendants(proc.pid)
-        assert len(workers) >= 3
+        assert len(workers) >= 4
         os.kill(proc.pid, signal.SIGTERM)
         assert proc.wait(timeout=30) == 130
         err = proc.stderr.read().strip().splitlines()
